@@ -1,0 +1,92 @@
+//! Typed publisher: encodes each message with its schema and puts it on one key.
+
+use std::marker::PhantomData;
+
+use zenoh::Wait;
+use zenoh::bytes::Encoding;
+use zenoh::qos::CongestionControl;
+
+use crate::msg::Message;
+use crate::session::Bus;
+use crate::{BusError, codec};
+
+/// Publishes `T`s on one key expression. Dropping it undeclares it.
+#[derive(Debug)]
+pub struct Publisher<T> {
+    inner: zenoh::pubsub::Publisher<'static>,
+    key: String,
+    _msg: PhantomData<fn(T)>,
+}
+
+impl<T: Message> Publisher<T> {
+    /// Encodes and publishes `msg`.
+    pub fn put(&self, msg: &T) -> Result<(), BusError> {
+        let bytes = codec::encode(msg)?;
+        self.inner
+            .put(bytes)
+            .wait()
+            .map_err(|e| BusError::Publish { key: self.key.clone(), reason: e.to_string() })
+    }
+
+    /// The key this publisher puts on.
+    pub fn key(&self) -> &str {
+        &self.key
+    }
+}
+
+impl Bus {
+    /// Declares a lossless publisher of `T` on `key` (reliable, blocks rather than drops when a
+    /// subscriber falls behind).
+    pub fn publisher<T: Message>(&self, key: String) -> Result<Publisher<T>, BusError> {
+        self.publisher_with(key, CongestionControl::Block)
+    }
+
+    /// Declares a publisher that drops messages rather than block when the network is congested
+    /// (for observers that must never slow the producer down).
+    pub fn lossy_publisher<T: Message>(&self, key: String) -> Result<Publisher<T>, BusError> {
+        self.publisher_with(key, CongestionControl::Drop)
+    }
+
+    fn publisher_with<T: Message>(
+        &self,
+        key: String,
+        congestion: CongestionControl,
+    ) -> Result<Publisher<T>, BusError> {
+        let inner = self
+            .session
+            .declare_publisher(key.clone())
+            .encoding(super::encoding_of::<T>())
+            .congestion_control(congestion)
+            .wait()
+            .map_err(|e| BusError::Declare { what: "publisher", key: key.clone(), reason: e.to_string() })?;
+        Ok(Publisher { inner, key, _msg: PhantomData })
+    }
+
+    /// Publishes one message on `key` without declaring a publisher.
+    pub fn put<T: Message>(&self, key: &str, msg: &T) -> Result<(), BusError> {
+        let bytes = codec::encode(msg)?;
+        self.session
+            .put(key, bytes)
+            .encoding(super::encoding_of::<T>())
+            .congestion_control(CongestionControl::Block)
+            .wait()
+            .map_err(|e| BusError::Publish { key: key.to_owned(), reason: e.to_string() })
+    }
+
+    /// Publishes a delete on `key` (for example, a retired skill).
+    pub fn delete(&self, key: &str) -> Result<(), BusError> {
+        self.session
+            .delete(key)
+            .wait()
+            .map_err(|e| BusError::Publish { key: key.to_owned(), reason: e.to_string() })
+    }
+
+    /// Publishes raw bytes with an arbitrary encoding (tests and foreign-client emulation).
+    pub fn put_raw(&self, key: &str, bytes: Vec<u8>, encoding: Encoding) -> Result<(), BusError> {
+        self.session
+            .put(key, bytes)
+            .encoding(encoding)
+            .wait()
+            .map_err(|e| BusError::Publish { key: key.to_owned(), reason: e.to_string() })
+    }
+}

@@ -1,0 +1,177 @@
+//! Typed queries with timeouts and typed errors (timeout, no responder, remote error).
+
+use std::marker::PhantomData;
+use std::time::{Duration, Instant};
+
+use zenoh::Wait;
+use zenoh::bytes::Encoding;
+use zenoh::handlers::FifoChannelHandler;
+use zenoh::query::{QueryTarget, Reply as ZReply};
+
+use super::{decode_payload, encoding_of};
+use crate::msg::Message;
+use crate::session::Bus;
+use crate::{BusError, codec};
+
+/// One reply of a multi-reply query.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Reply<T> {
+    /// Key expression the reply was sent on.
+    pub key: String,
+    /// The decoded value, or the responder's (or decoder's) error message.
+    pub result: Result<T, String>,
+}
+
+impl Bus {
+    /// Sends a query without a body to `selector` (`key?params`) and returns the first reply.
+    pub fn get<Resp: Message>(&self, selector: &str, timeout: Duration) -> Result<Resp, BusError> {
+        let start = Instant::now();
+        let handler = self.request(selector, None, timeout, QueryTarget::BestMatching)?;
+        first_reply(&handler, selector, &encoding_of::<Resp>(), start, timeout)
+    }
+
+    /// Sends `body` to `selector` and returns the first reply.
+    pub fn query<Req: Message, Resp: Message>(
+        &self,
+        selector: &str,
+        body: &Req,
+        timeout: Duration,
+    ) -> Result<Resp, BusError> {
+        let start = Instant::now();
+        let payload = (codec::encode(body)?, encoding_of::<Req>());
+        let handler = self.request(selector, Some(payload), timeout, QueryTarget::BestMatching)?;
+        first_reply(&handler, selector, &encoding_of::<Resp>(), start, timeout)
+    }
+
+    /// Sends a query without a body to every matching queryable and returns all replies received
+    /// before `timeout` (an empty list when nothing answers).
+    pub fn get_all<Resp: Message>(
+        &self,
+        selector: &str,
+        timeout: Duration,
+    ) -> Result<Vec<Reply<Resp>>, BusError> {
+        let handler = self.request(selector, None, timeout, QueryTarget::All)?;
+        let expected = encoding_of::<Resp>();
+        let mut replies = Vec::new();
+        while let Ok(reply) = handler.recv() {
+            replies.push(decode_reply(reply, &expected));
+        }
+        Ok(replies)
+    }
+
+    fn request(
+        &self,
+        selector: &str,
+        payload: Option<(Vec<u8>, Encoding)>,
+        timeout: Duration,
+        target: QueryTarget,
+    ) -> Result<Replies, BusError> {
+        let builder = self.session.get(selector).target(target).timeout(timeout);
+        match payload {
+            Some((bytes, enc)) => builder.payload(bytes).encoding(enc).wait(),
+            None => builder.wait(),
+        }
+        .map_err(|e| declare_error(selector, e))
+    }
+}
+
+type Replies = FifoChannelHandler<ZReply>;
+
+fn declare_error(key: &str, e: impl std::fmt::Display) -> BusError {
+    BusError::Declare { what: "query", key: key.to_owned(), reason: e.to_string() }
+}
+
+/// Waits for the first successful reply and decodes it; returns as soon as it arrives.
+/// Without one: the responder's error, a timeout, or "no responder" when the query was answered
+/// (finalised empty) well before its timeout.
+fn first_reply<Resp: Message>(
+    handler: &Replies,
+    key: &str,
+    expected: &Encoding,
+    start: Instant,
+    timeout: Duration,
+) -> Result<Resp, BusError> {
+    let mut remote = None;
+    while let Ok(reply) = handler.recv() {
+        match reply.into_result() {
+            Ok(sample) => {
+                return decode_payload(expected, sample.encoding(), sample.payload())
+                    .map_err(|source| BusError::Decode { key: key.to_owned(), source });
+            }
+            Err(err) => {
+                let message = String::from_utf8_lossy(&err.payload().to_bytes()).into_owned();
+                if message != "Timeout" {
+                    remote = Some(message);
+                }
+            }
+        }
+    }
+    match remote {
+        Some(message) => Err(BusError::Remote { key: key.to_owned(), message }),
+        None if start.elapsed() + Duration::from_millis(5) >= timeout => {
+            Err(BusError::Timeout { key: key.to_owned(), after: timeout })
+        }
+        None => Err(BusError::NoResponder { key: key.to_owned() }),
+    }
+}
+
+fn decode_reply<Resp: Message>(reply: ZReply, expected: &Encoding) -> Reply<Resp> {
+    match reply.into_result() {
+        Ok(sample) => Reply {
+            key: sample.key_expr().as_str().to_owned(),
+            result: decode_payload(expected, sample.encoding(), sample.payload())
+                .map_err(|e| e.to_string()),
+        },
+        Err(err) => Reply {
+            key: String::new(),
+            result: Err(String::from_utf8_lossy(&err.payload().to_bytes()).into_owned()),
+        },
+    }
+}
+
+/// A declared querier for repeated queries of one key (the hot path of a remote environment).
+#[derive(Debug)]
+pub struct Querier<Req, Resp> {
+    inner: zenoh::query::Querier<'static>,
+    key: String,
+    timeout: Duration,
+    request_encoding: Encoding,
+    reply_encoding: Encoding,
+    _msg: PhantomData<fn(Req) -> Resp>,
+}
+
+impl<Req: Message, Resp: Message> Querier<Req, Resp> {
+    /// Sends `body` and waits for the first reply.
+    pub fn call(&self, body: &Req) -> Result<Resp, BusError> {
+        let start = Instant::now();
+        let bytes = codec::encode(body)?;
+        let handler = self
+            .inner
+            .get()
+            .payload(bytes)
+            .encoding(self.request_encoding.clone())
+            .wait()
+            .map_err(|e| declare_error(&self.key, e))?;
+        first_reply(&handler, &self.key, &self.reply_encoding, start, self.timeout)
+    }
+}
+
+impl Bus {
+    /// Declares a querier of `key` whose calls time out after `timeout`.
+    pub fn querier<Req: Message, Resp: Message>(&self, key: String, timeout: Duration) -> Result<Querier<Req, Resp>, BusError> {
+        let inner = self
+            .session
+            .declare_querier(key.clone())
+            .timeout(timeout)
+            .wait()
+            .map_err(|e| BusError::Declare { what: "querier", key: key.clone(), reason: e.to_string() })?;
+        Ok(Querier {
+            inner,
+            key,
+            timeout,
+            request_encoding: encoding_of::<Req>(),
+            reply_encoding: encoding_of::<Resp>(),
+            _msg: PhantomData,
+        })
+    }
+}

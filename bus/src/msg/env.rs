@@ -1,0 +1,201 @@
+//! Environment messages: the spec an environment declares, and what reset and step exchange.
+
+use serde::{Deserialize, Serialize};
+
+use super::skill::Abstraction;
+
+/// One state variable: its name and the bounds used for feature scaling.
+///
+/// Values may leave the bounds (Pinball's velocities do after collisions); consumers that scale
+/// to `[0, 1]` clamp (see `skillbus-learn`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VarSpec {
+    pub name: String,
+    pub low: f64,
+    pub high: f64,
+}
+
+/// The actions an environment accepts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ActionSpace {
+    /// `n` discrete actions, indexed `0..names.len()`.
+    Discrete { names: Vec<String> },
+    /// A continuous vector, one bounded component per entry.
+    Continuous { dims: Vec<VarSpec> },
+}
+
+impl ActionSpace {
+    /// Checks that `action` belongs to this space; the error says why not.
+    pub fn check(&self, action: &Action) -> Result<(), String> {
+        match (self, action) {
+            (ActionSpace::Discrete { names }, Action::Discrete(a)) => {
+                if (*a as usize) < names.len() {
+                    Ok(())
+                } else {
+                    Err(format!("action {a} out of range: {} discrete actions", names.len()))
+                }
+            }
+            (ActionSpace::Continuous { dims }, Action::Continuous(v)) => {
+                if v.len() != dims.len() {
+                    Err(format!("action has {} components, expected {}", v.len(), dims.len()))
+                } else if v.iter().any(|x| !x.is_finite()) {
+                    Err("action has a non-finite component".to_owned())
+                } else {
+                    Ok(())
+                }
+            }
+            (ActionSpace::Discrete { .. }, Action::Continuous(_)) => {
+                Err("continuous action sent to a discrete action space".to_owned())
+            }
+            (ActionSpace::Continuous { .. }, Action::Discrete(_)) => {
+                Err("discrete action sent to a continuous action space".to_owned())
+            }
+        }
+    }
+}
+
+/// A closed polygon in the unit square (drawing only).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Polygon {
+    pub points: Vec<[f64; 2]>,
+}
+
+/// 2-D geometry of an environment, for dashboards and recordings to draw.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Geometry {
+    pub polygons: Vec<Polygon>,
+    /// Named circles (`ball`, `target`, …): name, centre, radius.
+    pub circles: Vec<(String, [f64; 2], f64)>,
+}
+
+/// What an environment declares about itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvSpec {
+    /// Environment kind, e.g. `pinball`.
+    pub kind: String,
+    pub variables: Vec<VarSpec>,
+    pub actions: ActionSpace,
+    /// The abstraction library this environment offers (seed ch. 4); may be empty.
+    pub abstractions: Vec<Abstraction>,
+    pub geometry: Option<Geometry>,
+    /// Episode step cap, if any.
+    pub max_steps: Option<u64>,
+}
+
+/// Start a new episode; `seed` makes the start state reproducible.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Reset {
+    pub seed: Option<u64>,
+}
+
+/// The state an episode starts in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Observation {
+    /// Episode counter of the environment (starts at 0, +1 per reset).
+    pub episode: u64,
+    pub state: Vec<f64>,
+}
+
+/// A discrete action index or a continuous action vector.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Action {
+    Discrete(u32),
+    Continuous(Vec<f64>),
+}
+
+/// One step over the bus: the action, and where the client believes the episode is.
+///
+/// The server refuses a request whose `episode`/`t` do not match its own, so two clients that
+/// share one simulator by mistake get an error instead of interleaved episodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepRequest {
+    pub episode: u64,
+    pub t: u64,
+    pub action: Action,
+}
+
+/// One step of experience: `state --action--> next_state` with its reward.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Transition {
+    pub episode: u64,
+    /// Step index within the episode; the first step is `t = 0`.
+    pub t: u64,
+    pub state: Vec<f64>,
+    pub action: Action,
+    pub reward: f64,
+    pub next_state: Vec<f64>,
+    /// The episode ended in an absorbing state (goal reached).
+    pub terminal: bool,
+    /// The episode was cut by the step cap (not absorbing).
+    pub truncated: bool,
+}
+
+impl Transition {
+    /// The episode is over, whether by reaching a terminal state or by the step cap.
+    pub fn done(&self) -> bool {
+        self.terminal || self.truncated
+    }
+}
+
+/// A whole episode, column-wise: `states` has one more entry than `actions` and `rewards`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    pub id: String,
+    /// Who produced it (a demonstrator, an agent, a controller).
+    pub source: String,
+    pub env: String,
+    pub states: Vec<Vec<f64>>,
+    pub actions: Vec<Action>,
+    pub rewards: Vec<f64>,
+    /// The last state is absorbing.
+    pub terminal: bool,
+}
+
+/// Why a [`Trajectory`] is malformed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TrajectoryError {
+    #[error("trajectory has {states} states for {actions} actions and {rewards} rewards (need states = actions + 1 = rewards + 1)")]
+    Lengths { states: usize, actions: usize, rewards: usize },
+    #[error("state {index} has {got} variables, state 0 has {expected}")]
+    Dimension { index: usize, got: usize, expected: usize },
+    #[error("state {0} has a non-finite value")]
+    NonFinite(usize),
+}
+
+impl Trajectory {
+    /// Builds a trajectory from consecutive transitions of one episode.
+    pub fn from_transitions(id: String, source: String, env: String, steps: &[Transition]) -> Self {
+        let mut states = Vec::with_capacity(steps.len() + 1);
+        if let Some(first) = steps.first() {
+            states.push(first.state.clone());
+        }
+        states.extend(steps.iter().map(|s| s.next_state.clone()));
+        Trajectory {
+            id,
+            source,
+            env,
+            states,
+            actions: steps.iter().map(|s| s.action.clone()).collect(),
+            rewards: steps.iter().map(|s| s.reward).collect(),
+            terminal: steps.last().is_some_and(|s| s.terminal),
+        }
+    }
+
+    /// Checks the column lengths, dimensions and finiteness.
+    pub fn validate(&self) -> Result<(), TrajectoryError> {
+        let (s, a, r) = (self.states.len(), self.actions.len(), self.rewards.len());
+        if s != a + 1 || a != r {
+            return Err(TrajectoryError::Lengths { states: s, actions: a, rewards: r });
+        }
+        let expected = self.states[0].len();
+        for (index, st) in self.states.iter().enumerate() {
+            if st.len() != expected {
+                return Err(TrajectoryError::Dimension { index, got: st.len(), expected });
+            }
+            if st.iter().any(|x| !x.is_finite()) {
+                return Err(TrajectoryError::NonFinite(index));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,63 @@
+//! The data model of the bus (DESIGN.md §3): every message type, with its schema name and version.
+//!
+//! Messages are plain serde structs. Each implements [`Message`], which names its schema
+//! (`skillbus.<Type>`) and version; the codec puts both on the wire and refuses a payload whose
+//! schema or version differs from the one the receiver expects.
+
+mod env;
+mod process;
+mod skill;
+mod stat;
+
+pub use env::{
+    Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Transition,
+    Trajectory, TrajectoryError, VarSpec,
+};
+pub use process::ProcessInfo;
+pub use skill::{
+    Abstraction, Classifier, ClassifierKind, FourierKind, FourierSpec, LinearPolicy, Provenance,
+    SkillDef, SkillTree, StateFeature, Termination,
+};
+pub use stat::EpisodeStat;
+
+use serde::{Serialize, de::DeserializeOwned};
+
+/// A type that travels on the bus: serde plus a schema name and version.
+pub trait Message: Serialize + DeserializeOwned {
+    /// Schema name without version, `skillbus.<Type>`.
+    const SCHEMA: &'static str;
+    /// Schema version; bumped on any incompatible change.
+    const VERSION: u32;
+
+    /// `skillbus.<Type>/v<N>`, the string carried in the Zenoh encoding's schema.
+    fn schema_id() -> String {
+        format!("{}/v{}", Self::SCHEMA, Self::VERSION)
+    }
+}
+
+macro_rules! message {
+    ($($ty:ty => $name:literal / $ver:literal),* $(,)?) => {
+        $(impl Message for $ty {
+            const SCHEMA: &'static str = $name;
+            const VERSION: u32 = $ver;
+        })*
+    };
+}
+
+message! {
+    Observation => "skillbus.Observation" / 1,
+    Action => "skillbus.Action" / 1,
+    Reset => "skillbus.Reset" / 1,
+    StepRequest => "skillbus.StepRequest" / 1,
+    Transition => "skillbus.Transition" / 1,
+    Trajectory => "skillbus.Trajectory" / 1,
+    EnvSpec => "skillbus.EnvSpec" / 1,
+    Abstraction => "skillbus.Abstraction" / 1,
+    LinearPolicy => "skillbus.LinearPolicy" / 1,
+    Classifier => "skillbus.Classifier" / 1,
+    SkillDef => "skillbus.SkillDef" / 1,
+    SkillTree => "skillbus.SkillTree" / 1,
+    EpisodeStat => "skillbus.EpisodeStat" / 1,
+    ProcessInfo => "skillbus.ProcessInfo" / 1,
+    String => "skillbus.Text" / 1,
+}

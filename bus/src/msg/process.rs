@@ -1,0 +1,16 @@
+//! What a live process says about itself (answered on its presence key).
+
+use serde::{Deserialize, Serialize};
+
+/// A process's self-description, served beside its liveliness token.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProcessInfo {
+    pub role: String,
+    pub instance: String,
+    pub host: String,
+    pub pid: u32,
+    /// Start time, milliseconds since the Unix epoch.
+    pub started_ms: u64,
+    /// skillbus version of the process.
+    pub version: String,
+}

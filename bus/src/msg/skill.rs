@@ -1,0 +1,121 @@
+//! Skills as data: abstractions, value-function policies, initiation classifiers, skill definitions.
+
+use serde::{Deserialize, Serialize};
+
+/// Which Fourier basis (seed §2.1.1 and §4.2.2).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum FourierKind {
+    /// All coefficient vectors c ∈ {0..n}^m: (n+1)^m terms.
+    Full,
+    /// One variable at a time: m·(n+1) terms.
+    Independent,
+}
+
+/// A Fourier basis over an abstraction's features.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct FourierSpec {
+    pub order: u32,
+    pub kind: FourierKind,
+}
+
+/// One feature of the abstract state, computed from the full state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum StateFeature {
+    /// State variable `i`, with its declared bounds.
+    Var(u32),
+    /// `state[a] - state[b]`.
+    Diff(u32, u32),
+    /// A uniform random value in [0, 1] drawn each step (a deliberately useless feature).
+    Random,
+}
+
+/// An abstraction (seed ch. 4): σ as features of the full state, τ as an action subset, and the
+/// Fourier basis a value function over it uses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Abstraction {
+    pub name: String,
+    pub features: Vec<StateFeature>,
+    /// Bounds of each feature, for scaling to [0, 1].
+    pub bounds: Vec<(f64, f64)>,
+    /// Allowed actions; `None` means all.
+    pub actions: Option<Vec<u32>>,
+    pub fourier: FourierSpec,
+}
+
+/// A linear action-value function: one weight vector per action over a Fourier basis of an
+/// abstraction. Acting greedily with respect to it is the skill's policy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LinearPolicy {
+    pub fourier: FourierSpec,
+    /// `weights[a]` has one entry per basis function.
+    pub weights: Vec<Vec<f64>>,
+}
+
+/// Kind of initiation-set classifier.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ClassifierKind {
+    /// True everywhere (before any data).
+    Always,
+    /// Weighted logistic regression over polynomial features.
+    Logistic,
+    /// Soft-margin linear SVM over polynomial features.
+    Svm,
+}
+
+/// An initiation-set classifier over polynomial features of the abstract state.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Classifier {
+    pub kind: ClassifierKind,
+    /// Degree of the full tensor polynomial features.
+    pub degree: u32,
+    /// Number of input variables.
+    pub inputs: u32,
+    pub weights: Vec<f64>,
+    /// Accept only within this Euclidean distance of a stored positive example (seed δ_max).
+    pub max_distance: Option<f64>,
+    pub positives: Vec<Vec<f64>>,
+}
+
+/// Where a skill ends: the target event it was built to reach.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Termination {
+    /// The task's end-of-episode event.
+    Goal,
+    /// Reaching the initiation set of another skill.
+    InitiationOf(String),
+    /// The end of a CST segment, described by a classifier over its final states.
+    Region(Classifier),
+}
+
+/// Who made a skill and from what.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub struct Provenance {
+    pub agent: String,
+    pub trajectories: Vec<String>,
+    pub note: String,
+}
+
+/// A skill: abstraction, policy, initiation set, termination, place in the tree, provenance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkillDef {
+    pub id: String,
+    pub name: String,
+    pub version: u32,
+    pub env: String,
+    pub abstraction: Abstraction,
+    pub policy: LinearPolicy,
+    pub initiation: Classifier,
+    pub termination: Termination,
+    pub parent: Option<String>,
+    pub tags: Vec<String>,
+    pub provenance: Provenance,
+    /// Creation time, milliseconds since the Unix epoch.
+    pub created_ms: u64,
+}
+
+/// A skill tree: skills linked by their `parent` ids.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SkillTree {
+    pub env: String,
+    pub skills: Vec<SkillDef>,
+}

@@ -1,0 +1,16 @@
+//! Per-episode learning statistics published by agents.
+
+use serde::{Deserialize, Serialize};
+
+/// One finished episode of one run of an agent.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeStat {
+    pub agent: String,
+    pub run: u32,
+    pub episode: u64,
+    /// Undiscounted return of the episode.
+    pub ret: f64,
+    pub steps: u64,
+    /// How often each option (by skill id) was invoked; primitive actions are not listed.
+    pub options_used: Vec<(String, u32)>,
+}
