@@ -2,8 +2,14 @@
 //!
 //! The schema travels beside the bytes (in the Zenoh encoding, `application/cbor;skillbus.T/vN`);
 //! [`decode`] refuses bytes whose schema or version is not the one the caller expects, and never
-//! panics on arbitrary input. The CBOR crate is cbor4ii (fastest correct one of ciborium, cbor4ii
-//! and minicbor-serde on Transition and SkillDef; see `benches/codec.rs`).
+//! panics on arbitrary input.
+//!
+//! Encoding and the fast decoding path use cbor4ii, the fastest of ciborium, cbor4ii and
+//! minicbor-serde on Transition and SkillDef (`benches/codec.rs`). cbor4ii (like minicbor-serde)
+//! refuses floats written in a shorter width than the field (RFC 8949 preferred serialization,
+//! which ciborium and other clients' libraries use), so a payload cbor4ii refuses is decoded again
+//! with ciborium, which accepts every well-formed encoding: fast for our own payloads, correct for
+//! everyone's.
 
 use crate::msg::Message;
 
@@ -15,9 +21,17 @@ pub enum CodecError {
     #[error("payload schema is {got}, expected {expected}")]
     WrongSchema { got: String, expected: String },
     #[error("payload is {schema} version {got}, expected version {expected}")]
-    WrongVersion { schema: String, got: String, expected: u32 },
+    WrongVersion {
+        schema: String,
+        got: String,
+        expected: u32,
+    },
     #[error("invalid {schema} payload ({len} bytes): {reason}")]
-    Invalid { schema: String, len: usize, reason: String },
+    Invalid {
+        schema: String,
+        len: usize,
+        reason: String,
+    },
     #[error("cannot encode {schema}: {reason}")]
     Encode { schema: String, reason: String },
 }
@@ -31,8 +45,10 @@ pub fn encode<T: Message>(msg: &T) -> Result<Vec<u8>, CodecError> {
 
 /// Encodes a message as CBOR, appending to `buf`.
 pub fn encode_into<T: Message>(msg: &T, buf: &mut Vec<u8>) -> Result<(), CodecError> {
-    cbor4ii::serde::to_writer(buf, msg)
-        .map_err(|e| CodecError::Encode { schema: T::schema_id(), reason: e.to_string() })
+    cbor4ii::serde::to_writer(buf, msg).map_err(|e| CodecError::Encode {
+        schema: T::schema_id(),
+        reason: e.to_string(),
+    })
 }
 
 /// Checks `schema` (`skillbus.T/vN`, as carried by the encoding) against `T`.
@@ -43,7 +59,10 @@ pub fn check_schema<T: Message>(schema: Option<&str>) -> Result<(), CodecError> 
     };
     let (name, version) = schema.split_once("/v").unwrap_or((schema, ""));
     if name != T::SCHEMA {
-        return Err(CodecError::WrongSchema { got: schema.to_owned(), expected });
+        return Err(CodecError::WrongSchema {
+            got: schema.to_owned(),
+            expected,
+        });
     }
     if version.parse::<u32>().ok() != Some(T::VERSION) {
         return Err(CodecError::WrongVersion {
@@ -63,10 +82,12 @@ pub fn decode<T: Message>(schema: Option<&str>, bytes: &[u8]) -> Result<T, Codec
 
 /// Decodes `bytes` as a `T` without a schema check (for stores that keep the schema elsewhere).
 pub fn decode_unchecked<T: Message>(bytes: &[u8]) -> Result<T, CodecError> {
-    cbor4ii::serde::from_slice(bytes).map_err(|e| CodecError::Invalid {
-        schema: T::schema_id(),
-        len: bytes.len(),
-        reason: e.to_string(),
+    cbor4ii::serde::from_slice(bytes).or_else(|_| {
+        ciborium::from_reader(bytes).map_err(|e| CodecError::Invalid {
+            schema: T::schema_id(),
+            len: bytes.len(),
+            reason: e.to_string(),
+        })
     })
 }
 
@@ -101,18 +122,44 @@ mod tests {
         let bytes = encode(&transition()).unwrap();
         let err = decode::<Transition>(Some("skillbus.SkillDef/v1"), &bytes).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("skillbus.SkillDef/v1") && msg.contains("skillbus.Transition/v1"), "{msg}");
+        assert!(
+            msg.contains("skillbus.SkillDef/v1") && msg.contains("skillbus.Transition/v1"),
+            "{msg}"
+        );
         let err = decode::<Transition>(Some("skillbus.Transition/v7"), &bytes).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.contains("version 7") && msg.contains("expected version 1"), "{msg}");
-        assert!(matches!(decode::<Transition>(None, &bytes), Err(CodecError::MissingSchema { .. })));
+        assert!(
+            msg.contains("version 7") && msg.contains("expected version 1"),
+            "{msg}"
+        );
+        assert!(matches!(
+            decode::<Transition>(None, &bytes),
+            Err(CodecError::MissingSchema { .. })
+        ));
+    }
+
+    #[test]
+    fn shortest_form_floats_from_other_encoders_decode() {
+        // ciborium writes 0.0 as a half-precision float and -5.0 as f16 too (preferred
+        // serialization); a Python or JS client may do the same.
+        let t = transition();
+        let mut bytes = Vec::new();
+        ciborium::into_writer(&t, &mut bytes).unwrap();
+        assert!(
+            cbor4ii::serde::from_slice::<Transition>(&bytes).is_err(),
+            "fast path alone refuses it"
+        );
+        assert_eq!(decode_unchecked::<Transition>(&bytes).unwrap(), t);
     }
 
     #[test]
     fn truncated_bytes_are_an_error() {
         let bytes = encode(&transition()).unwrap();
         for n in 0..bytes.len() {
-            assert!(decode_unchecked::<Transition>(&bytes[..n]).is_err(), "prefix {n}");
+            assert!(
+                decode_unchecked::<Transition>(&bytes[..n]).is_err(),
+                "prefix {n}"
+            );
         }
     }
 

@@ -12,12 +12,18 @@ pub enum BusError {
     #[error("cannot open the Zenoh session: {0}")]
     Open(String),
     #[error("cannot declare {what} on {key}: {reason}")]
-    Declare { what: &'static str, key: String, reason: String },
+    Declare {
+        what: &'static str,
+        key: String,
+        reason: String,
+    },
     #[error("cannot publish on {key}: {reason}")]
     Publish { key: String, reason: String },
     #[error("no reply from {key} within {after:?}")]
     Timeout { key: String, after: Duration },
-    #[error("nothing answers on {key} (is the process that serves it running, on this namespace and network?)")]
+    #[error(
+        "nothing answers on {key} (is the process that serves it running, on this namespace and network?)"
+    )]
     NoResponder { key: String },
     #[error("{key} answered with an error: {message}")]
     Remote { key: String, message: String },

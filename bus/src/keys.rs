@@ -9,8 +9,14 @@ use serde::{Deserialize, Serialize};
 pub enum KeyError {
     #[error("{what} name is empty")]
     Empty { what: &'static str },
-    #[error("{what} name {name:?} contains {ch:?}; names may not contain '/', '*', '$', '?', '#' or whitespace")]
-    BadChar { what: &'static str, name: String, ch: char },
+    #[error(
+        "{what} name {name:?} contains {ch:?}; names may not contain '/', '*', '$', '?', '#' or whitespace"
+    )]
+    BadChar {
+        what: &'static str,
+        name: String,
+        ch: char,
+    },
 }
 
 /// A validated name: one key-expression chunk (no `/`, `*`, `$`, `?`, `#`, whitespace; not empty).
@@ -28,8 +34,9 @@ impl Name {
         if name.is_empty() {
             return Err(KeyError::Empty { what });
         }
-        if let Some(ch) =
-            name.chars().find(|c| matches!(c, '/' | '*' | '$' | '?' | '#') || c.is_whitespace())
+        if let Some(ch) = name
+            .chars()
+            .find(|c| matches!(c, '/' | '*' | '$' | '?' | '#') || c.is_whitespace())
         {
             return Err(KeyError::BadChar { what, name, ch });
         }
@@ -78,7 +85,9 @@ pub const DEFAULT_NAMESPACE: &str = "default";
 
 impl Default for Keys {
     fn default() -> Self {
-        Keys { ns: Name(DEFAULT_NAMESPACE.to_owned()) }
+        Keys {
+            ns: Name(DEFAULT_NAMESPACE.to_owned()),
+        }
     }
 }
 
@@ -189,7 +198,10 @@ mod tests {
             let msg = err.to_string();
             assert!(msg.starts_with("env name"), "{msg}");
         }
-        assert_eq!(Name::new("env", "pinball-1.a_b").unwrap().as_str(), "pinball-1.a_b");
+        assert_eq!(
+            Name::new("env", "pinball-1.a_b").unwrap().as_str(),
+            "pinball-1.a_b"
+        );
     }
 
     #[test]
@@ -203,7 +215,10 @@ mod tests {
         let alive = k.alive(&role, &inst);
         assert_eq!(alive, "skillbus/exp1/alive/sim/host-12");
         assert_eq!(k.parse_alive(&alive), Some(("sim", "host-12")));
-        assert_eq!(k.parse_env("skillbus/exp1/sim/pinball/spec"), Some("pinball"));
+        assert_eq!(
+            k.parse_env("skillbus/exp1/sim/pinball/spec"),
+            Some("pinball")
+        );
         assert_eq!(k.parse_env("skillbus/other/sim/pinball/spec"), None);
     }
 

@@ -7,9 +7,9 @@ pub mod keys;
 pub mod msg;
 
 #[cfg(feature = "transport")]
-mod error;
-#[cfg(feature = "transport")]
 pub mod endpoints;
+#[cfg(feature = "transport")]
+mod error;
 #[cfg(feature = "transport")]
 pub mod presence;
 #[cfg(feature = "transport")]

@@ -7,11 +7,11 @@ use std::time::{Duration, SystemTime, UNIX_EPOCH};
 use zenoh::Wait;
 use zenoh::sample::SampleKind;
 
+use crate::BusError;
 use crate::endpoints::Queryable;
 use crate::keys::Name;
 use crate::msg::ProcessInfo;
 use crate::session::Bus;
-use crate::BusError;
 
 /// A process's presence on the bus. Dropping it (or the process dying) withdraws it.
 #[derive(Debug)]
@@ -51,7 +51,10 @@ pub struct PresenceWatcher {
 
 /// Milliseconds since the Unix epoch.
 pub fn now_ms() -> u64 {
-    SystemTime::now().duration_since(UNIX_EPOCH).map(|d| d.as_millis() as u64).unwrap_or(0)
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map(|d| d.as_millis() as u64)
+        .unwrap_or(0)
 }
 
 impl Bus {
@@ -64,7 +67,11 @@ impl Bus {
             .liveliness()
             .declare_token(key.clone())
             .wait()
-            .map_err(|e| BusError::Declare { what: "liveliness token", key: key.clone(), reason: e.to_string() })?;
+            .map_err(|e| BusError::Declare {
+                what: "liveliness token",
+                key: key.clone(),
+                reason: e.to_string(),
+            })?;
         let info = ProcessInfo {
             role: role.to_string(),
             instance: instance.to_string(),
@@ -73,8 +80,15 @@ impl Bus {
             started_ms: now_ms(),
             version: env!("CARGO_PKG_VERSION").to_owned(),
         };
-        let queryable = self.serve(key.clone(), move |_req: crate::endpoints::Request<ProcessInfo>| Ok(info.clone()))?;
-        Ok(Presence { _token: token, _info: queryable, key })
+        let queryable = self.serve(
+            key.clone(),
+            move |_req: crate::endpoints::Request<ProcessInfo>| Ok(info.clone()),
+        )?;
+        Ok(Presence {
+            _token: token,
+            _info: queryable,
+            key,
+        })
     }
 
     /// Lists the live processes of this namespace, with their self-descriptions.
@@ -86,7 +100,11 @@ impl Bus {
             .get(key.clone())
             .timeout(timeout)
             .wait()
-            .map_err(|e| BusError::Declare { what: "liveliness query", key: key.clone(), reason: e.to_string() })?;
+            .map_err(|e| BusError::Declare {
+                what: "liveliness query",
+                key: key.clone(),
+                reason: e.to_string(),
+            })?;
         let mut live: BTreeMap<String, LiveProcess> = BTreeMap::new();
         while let Ok(reply) = replies.recv() {
             if let Ok(sample) = reply.result() {
@@ -94,7 +112,11 @@ impl Bus {
                 if let Some((role, instance)) = self.keys().parse_alive(k) {
                     live.insert(
                         k.to_owned(),
-                        LiveProcess { role: role.to_owned(), instance: instance.to_owned(), info: None },
+                        LiveProcess {
+                            role: role.to_owned(),
+                            instance: instance.to_owned(),
+                            info: None,
+                        },
                     );
                 }
             }
@@ -131,7 +153,11 @@ impl Bus {
                 }
             })
             .wait()
-            .map_err(|e| BusError::Declare { what: "liveliness subscriber", key, reason: e.to_string() })?;
+            .map_err(|e| BusError::Declare {
+                what: "liveliness subscriber",
+                key,
+                reason: e.to_string(),
+            })?;
         Ok(PresenceWatcher { _inner: inner })
     }
 }

@@ -3,12 +3,13 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use zenoh::Wait;
 
+use crate::BusError;
 use crate::endpoints::BadMessages;
 use crate::keys::{Keys, Name};
-use crate::BusError;
 
 /// The well-known loopback endpoint every process connects to by default, and the first one holds.
 pub const WELL_KNOWN_ENDPOINT: &str = "tcp/127.0.0.1:7447";
@@ -25,6 +26,9 @@ pub struct BusConfig {
     /// A JSON5 Zenoh configuration file (mode, endpoints, TLS, authentication, access control).
     /// `connect`/`listen`, when given, override its endpoints.
     pub config_file: Option<PathBuf>,
+    /// The well-known rendezvous endpoint of the zero-configuration default (7447 on loopback;
+    /// tests use a private one).
+    pub well_known: String,
 }
 
 impl Default for BusConfig {
@@ -34,19 +38,27 @@ impl Default for BusConfig {
             connect: Vec::new(),
             listen: Vec::new(),
             config_file: None,
+            well_known: WELL_KNOWN_ENDPOINT.to_owned(),
         }
     }
 }
 
 impl BusConfig {
-    /// The Zenoh configuration this describes.
+    /// Whether this is the zero-configuration default (no file, no endpoints).
+    fn is_default(&self) -> bool {
+        self.config_file.is_none() && self.connect.is_empty() && self.listen.is_empty()
+    }
+
+    /// The Zenoh configuration this describes, for a process in `role` (which matters only for
+    /// the zero-configuration default).
     ///
     /// Without a file and without endpoints this is the zero-configuration default: peer mode,
-    /// multicast scouting off, listen on the well-known loopback port (if free) and on an
-    /// ephemeral one, connect to the well-known port (retrying). The first process holds 7447;
-    /// the others learn each other's ephemeral endpoints by gossip, so they stay meshed when it
-    /// goes away.
-    pub fn zenoh_config(&self) -> Result<zenoh::Config, BusError> {
+    /// multicast scouting off, an ephemeral loopback listener, and the well-known loopback port:
+    /// the first process ([`Rendezvous::Holder`]) listens on it, every other one
+    /// ([`Rendezvous::Joiner`]) connects to it, retrying. The joiners learn each other's
+    /// ephemeral endpoints by gossip, so they stay meshed when the holder goes away, and the next
+    /// process to start takes the port over; the joiners' retries reach it.
+    pub fn zenoh_config(&self, role: Rendezvous) -> Result<zenoh::Config, BusError> {
         let mut config = match &self.config_file {
             Some(path) => zenoh::Config::from_file(path)
                 .map_err(|e| BusError::Config(format!("{}: {e}", path.display())))?,
@@ -57,14 +69,11 @@ impl BusConfig {
             }
         };
         set(&mut config, "scouting/multicast/enabled", "false")?;
-        let defaults = self.config_file.is_none() && self.connect.is_empty() && self.listen.is_empty();
-        let (listen, connect) = if defaults {
-            (
-                vec![WELL_KNOWN_ENDPOINT.to_owned(), "tcp/127.0.0.1:0".to_owned()],
-                vec![WELL_KNOWN_ENDPOINT.to_owned()],
-            )
-        } else {
-            (self.listen.clone(), self.connect.clone())
+        let ephemeral = "tcp/127.0.0.1:0".to_owned();
+        let (listen, connect) = match (self.is_default(), role) {
+            (true, Rendezvous::Holder) => (vec![self.well_known.clone(), ephemeral], vec![]),
+            (true, Rendezvous::Joiner) => (vec![ephemeral], vec![self.well_known.clone()]),
+            (false, _) => (self.listen.clone(), self.connect.clone()),
         };
         if !listen.is_empty() {
             set(&mut config, "listen/endpoints", &json_list(&listen))?;
@@ -73,13 +82,32 @@ impl BusConfig {
         if !connect.is_empty() {
             set(&mut config, "connect/endpoints", &json_list(&connect))?;
             set(&mut config, "connect/exit_on_failure", "false")?;
-            // Keep retrying: a newcomer finds whoever holds the well-known port next.
-            set(&mut config, "connect/retry/period_init_ms", "200")?;
-            set(&mut config, "connect/retry/period_max_ms", "2000")?;
+            // Keep retrying: a joiner reaches whoever holds the well-known port next.
+            set(&mut config, "connect/retry", RETRY)?;
         }
         Ok(config)
     }
 }
+
+/// A process's part in the zero-configuration rendezvous on the well-known port.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rendezvous {
+    /// Listens on the well-known port.
+    Holder,
+    /// Connects to the well-known port.
+    Joiner,
+}
+
+/// Whether the well-known endpoint (`tcp/host:port`) can be bound right now.
+fn well_known_is_free(endpoint: &str) -> bool {
+    endpoint
+        .strip_prefix("tcp/")
+        .and_then(|addr| std::net::TcpListener::bind(addr).ok())
+        .is_some()
+}
+
+/// Reconnect quickly: 200 ms at first, backing off to 2 s.
+const RETRY: &str = "{ period_init_ms: 200, period_max_ms: 2000, period_increase_factor: 2 }";
 
 fn set(config: &mut zenoh::Config, key: &str, value: &str) -> Result<(), BusError> {
     config
@@ -113,9 +141,38 @@ impl std::fmt::Debug for Bus {
 impl Bus {
     /// Opens a session as `config` describes.
     pub fn open(config: &BusConfig) -> Result<Bus, BusError> {
-        let zc = config.zenoh_config()?;
-        let session = zenoh::open(zc).wait().map_err(|e| BusError::Open(e.to_string()))?;
-        Ok(Bus { session, keys: Keys::new(config.namespace.clone()), bad: Arc::default() })
+        let open = |role| -> Result<zenoh::Session, BusError> {
+            let zc = config.zenoh_config(role)?;
+            zenoh::open(zc)
+                .wait()
+                .map_err(|e| BusError::Open(e.to_string()))
+        };
+        let session = if config.is_default() && well_known_is_free(&config.well_known) {
+            let session = open(Rendezvous::Holder)?;
+            let holds = session
+                .info()
+                .locators()
+                .wait()
+                .iter()
+                .any(|l| l.to_string() == config.well_known);
+            if holds {
+                session
+            } else {
+                // Another process took the port between the probe and the bind: join it instead.
+                session
+                    .close()
+                    .wait()
+                    .map_err(|e| BusError::Open(e.to_string()))?;
+                open(Rendezvous::Joiner)?
+            }
+        } else {
+            open(Rendezvous::Joiner)?
+        };
+        Ok(Bus {
+            session,
+            keys: Keys::new(config.namespace.clone()),
+            bad: Arc::default(),
+        })
     }
 
     /// The key space of this bus's namespace.
@@ -135,12 +192,39 @@ impl Bus {
 
     /// The endpoints this session listens on (for others to `--connect` to).
     pub fn locators(&self) -> Vec<String> {
-        self.session.info().locators().wait().iter().map(|l| l.to_string()).collect()
+        self.session
+            .info()
+            .locators()
+            .wait()
+            .iter()
+            .map(|l| l.to_string())
+            .collect()
     }
 
     /// Number of Zenoh peers this session is connected to.
     pub fn peer_count(&self) -> usize {
         self.session.info().peers_zid().wait().count()
+    }
+
+    /// Waits (up to `max`) until this freshly opened session has found its peers: the peer count
+    /// is non-zero and has not changed for a while. For short-lived clients (such as `ps`) that
+    /// ask the whole bus right after joining.
+    pub fn settle(&self, max: Duration) {
+        let deadline = Instant::now() + max;
+        let (mut last, mut stable) = (usize::MAX, 0);
+        while Instant::now() < deadline {
+            let n = self.peer_count();
+            if n == last && n > 0 {
+                stable += 1;
+                if stable >= 4 {
+                    return;
+                }
+            } else {
+                stable = 0;
+                last = n;
+            }
+            std::thread::sleep(Duration::from_millis(30));
+        }
     }
 
     /// Messages received by this session's subscribers and queryables that could not be decoded.
@@ -150,6 +234,9 @@ impl Bus {
 
     /// Closes the session (undeclaring everything declared through it).
     pub fn close(&self) -> Result<(), BusError> {
-        self.session.close().wait().map_err(|e| BusError::Open(format!("close: {e}")))
+        self.session
+            .close()
+            .wait()
+            .map_err(|e| BusError::Open(format!("close: {e}")))
     }
 }

@@ -48,7 +48,12 @@ pub(crate) fn decode_payload<T: Message>(
             });
         }
         None if got == "application/cbor" => None,
-        None => return Err(CodecError::WrongSchema { got, expected: T::schema_id() }),
+        None => {
+            return Err(CodecError::WrongSchema {
+                got,
+                expected: T::schema_id(),
+            });
+        }
     };
     codec::decode(schema, &bytes)
 }

@@ -22,10 +22,10 @@ impl<T: Message> Publisher<T> {
     /// Encodes and publishes `msg`.
     pub fn put(&self, msg: &T) -> Result<(), BusError> {
         let bytes = codec::encode(msg)?;
-        self.inner
-            .put(bytes)
-            .wait()
-            .map_err(|e| BusError::Publish { key: self.key.clone(), reason: e.to_string() })
+        self.inner.put(bytes).wait().map_err(|e| BusError::Publish {
+            key: self.key.clone(),
+            reason: e.to_string(),
+        })
     }
 
     /// The key this publisher puts on.
@@ -58,8 +58,16 @@ impl Bus {
             .encoding(super::encoding_of::<T>())
             .congestion_control(congestion)
             .wait()
-            .map_err(|e| BusError::Declare { what: "publisher", key: key.clone(), reason: e.to_string() })?;
-        Ok(Publisher { inner, key, _msg: PhantomData })
+            .map_err(|e| BusError::Declare {
+                what: "publisher",
+                key: key.clone(),
+                reason: e.to_string(),
+            })?;
+        Ok(Publisher {
+            inner,
+            key,
+            _msg: PhantomData,
+        })
     }
 
     /// Publishes one message on `key` without declaring a publisher.
@@ -70,7 +78,10 @@ impl Bus {
             .encoding(super::encoding_of::<T>())
             .congestion_control(CongestionControl::Block)
             .wait()
-            .map_err(|e| BusError::Publish { key: key.to_owned(), reason: e.to_string() })
+            .map_err(|e| BusError::Publish {
+                key: key.to_owned(),
+                reason: e.to_string(),
+            })
     }
 
     /// Publishes a delete on `key` (for example, a retired skill).
@@ -78,7 +89,10 @@ impl Bus {
         self.session
             .delete(key)
             .wait()
-            .map_err(|e| BusError::Publish { key: key.to_owned(), reason: e.to_string() })
+            .map_err(|e| BusError::Publish {
+                key: key.to_owned(),
+                reason: e.to_string(),
+            })
     }
 
     /// Publishes raw bytes with an arbitrary encoding (tests and foreign-client emulation).
@@ -87,6 +101,9 @@ impl Bus {
             .put(key, bytes)
             .encoding(encoding)
             .wait()
-            .map_err(|e| BusError::Publish { key: key.to_owned(), reason: e.to_string() })
+            .map_err(|e| BusError::Publish {
+                key: key.to_owned(),
+                reason: e.to_string(),
+            })
     }
 }

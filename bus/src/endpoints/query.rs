@@ -78,7 +78,11 @@ impl Bus {
 type Replies = FifoChannelHandler<ZReply>;
 
 fn declare_error(key: &str, e: impl std::fmt::Display) -> BusError {
-    BusError::Declare { what: "query", key: key.to_owned(), reason: e.to_string() }
+    BusError::Declare {
+        what: "query",
+        key: key.to_owned(),
+        reason: e.to_string(),
+    }
 }
 
 /// Waits for the first successful reply and decodes it; returns as soon as it arrives.
@@ -95,8 +99,12 @@ fn first_reply<Resp: Message>(
     while let Ok(reply) = handler.recv() {
         match reply.into_result() {
             Ok(sample) => {
-                return decode_payload(expected, sample.encoding(), sample.payload())
-                    .map_err(|source| BusError::Decode { key: key.to_owned(), source });
+                return decode_payload(expected, sample.encoding(), sample.payload()).map_err(
+                    |source| BusError::Decode {
+                        key: key.to_owned(),
+                        source,
+                    },
+                );
             }
             Err(err) => {
                 let message = String::from_utf8_lossy(&err.payload().to_bytes()).into_owned();
@@ -107,11 +115,17 @@ fn first_reply<Resp: Message>(
         }
     }
     match remote {
-        Some(message) => Err(BusError::Remote { key: key.to_owned(), message }),
-        None if start.elapsed() + Duration::from_millis(5) >= timeout => {
-            Err(BusError::Timeout { key: key.to_owned(), after: timeout })
-        }
-        None => Err(BusError::NoResponder { key: key.to_owned() }),
+        Some(message) => Err(BusError::Remote {
+            key: key.to_owned(),
+            message,
+        }),
+        None if start.elapsed() + Duration::from_millis(5) >= timeout => Err(BusError::Timeout {
+            key: key.to_owned(),
+            after: timeout,
+        }),
+        None => Err(BusError::NoResponder {
+            key: key.to_owned(),
+        }),
     }
 }
 
@@ -152,19 +166,33 @@ impl<Req: Message, Resp: Message> Querier<Req, Resp> {
             .encoding(self.request_encoding.clone())
             .wait()
             .map_err(|e| declare_error(&self.key, e))?;
-        first_reply(&handler, &self.key, &self.reply_encoding, start, self.timeout)
+        first_reply(
+            &handler,
+            &self.key,
+            &self.reply_encoding,
+            start,
+            self.timeout,
+        )
     }
 }
 
 impl Bus {
     /// Declares a querier of `key` whose calls time out after `timeout`.
-    pub fn querier<Req: Message, Resp: Message>(&self, key: String, timeout: Duration) -> Result<Querier<Req, Resp>, BusError> {
+    pub fn querier<Req: Message, Resp: Message>(
+        &self,
+        key: String,
+        timeout: Duration,
+    ) -> Result<Querier<Req, Resp>, BusError> {
         let inner = self
             .session
             .declare_querier(key.clone())
             .timeout(timeout)
             .wait()
-            .map_err(|e| BusError::Declare { what: "querier", key: key.clone(), reason: e.to_string() })?;
+            .map_err(|e| BusError::Declare {
+                what: "querier",
+                key: key.clone(),
+                reason: e.to_string(),
+            })?;
         Ok(Querier {
             inner,
             key,

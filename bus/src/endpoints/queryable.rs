@@ -52,7 +52,11 @@ impl<Req, Resp> Queryable<Req, Resp> {
 impl Bus {
     /// Answers queries on `key` with `handler`. An `Err(message)` from the handler, or a body
     /// that cannot be decoded as `Req`, is sent back as an error reply with that message.
-    pub fn serve<Req, Resp, F>(&self, key: String, handler: F) -> Result<Queryable<Req, Resp>, BusError>
+    pub fn serve<Req, Resp, F>(
+        &self,
+        key: String,
+        handler: F,
+    ) -> Result<Queryable<Req, Resp>, BusError>
     where
         Req: Message + Send + 'static,
         Resp: Message + 'static,
@@ -63,7 +67,11 @@ impl Bus {
 
     /// Like [`Bus::serve`], declared `complete`: it answers for the whole key space it covers,
     /// so queries for "everything" need not wait for other sources.
-    pub fn serve_complete<Req, Resp, F>(&self, key: String, handler: F) -> Result<Queryable<Req, Resp>, BusError>
+    pub fn serve_complete<Req, Resp, F>(
+        &self,
+        key: String,
+        handler: F,
+    ) -> Result<Queryable<Req, Resp>, BusError>
     where
         Req: Message + Send + 'static,
         Resp: Message + 'static,
@@ -88,6 +96,9 @@ impl Bus {
         let bad = Arc::new(AtomicU64::new(0));
         let counter = bad.clone();
         let bus_bad: Arc<BadMessages> = self.bad.clone();
+        // Reply on our own key when it is concrete, so a wildcard query (`alive/**`) learns
+        // which key answered; a wildcard queryable replies on the query's key.
+        let own_key = (!key.contains('*')).then(|| key.clone());
         let inner = self
             .session
             .declare_queryable(key.clone())
@@ -95,24 +106,33 @@ impl Bus {
             .callback(move |query| {
                 let qkey = query.key_expr().as_str().to_owned();
                 let body = match (query.payload(), query.encoding()) {
-                    (Some(payload), Some(enc)) => match decode_payload::<Req>(&expected, enc, payload) {
-                        Ok(body) => Some(body),
-                        Err(e) => {
-                            counter.fetch_add(1, Ordering::Relaxed);
-                            bus_bad.record(&qkey, Req::SCHEMA, &e);
-                            reply_error(&query, &format!("invalid request: {e}"));
-                            return;
+                    (Some(payload), Some(enc)) => {
+                        match decode_payload::<Req>(&expected, enc, payload) {
+                            Ok(body) => Some(body),
+                            Err(e) => {
+                                counter.fetch_add(1, Ordering::Relaxed);
+                                bus_bad.record(&qkey, Req::SCHEMA, &e);
+                                reply_error(&query, &format!("invalid request: {e}"));
+                                return;
+                            }
                         }
-                    },
+                    }
                     _ => None,
                 };
-                let request = Request { key: qkey, parameters: query.parameters().as_str().to_owned(), body };
-                let answer = handler(request).and_then(|resp| codec::encode(&resp).map_err(|e| e.to_string()));
+                let request = Request {
+                    key: qkey,
+                    parameters: query.parameters().as_str().to_owned(),
+                    body,
+                };
+                let answer = handler(request)
+                    .and_then(|resp| codec::encode(&resp).map_err(|e| e.to_string()));
                 let sent = match answer {
-                    Ok(bytes) => query
-                        .reply(query.key_expr().clone(), bytes)
-                        .encoding(reply_encoding.clone())
-                        .wait(),
+                    Ok(bytes) => match &own_key {
+                        Some(k) => query.reply(k.as_str(), bytes),
+                        None => query.reply(query.key_expr().clone(), bytes),
+                    }
+                    .encoding(reply_encoding.clone())
+                    .wait(),
                     Err(message) => {
                         reply_error(&query, &message);
                         Ok(())
@@ -123,13 +143,25 @@ impl Bus {
                 }
             })
             .wait()
-            .map_err(|e| BusError::Declare { what: "queryable", key, reason: e.to_string() })?;
-        Ok(Queryable { _inner: inner, bad, _msg: PhantomData })
+            .map_err(|e| BusError::Declare {
+                what: "queryable",
+                key,
+                reason: e.to_string(),
+            })?;
+        Ok(Queryable {
+            _inner: inner,
+            bad,
+            _msg: PhantomData,
+        })
     }
 }
 
 fn reply_error(query: &zenoh::query::Query, message: &str) {
-    if let Err(e) = query.reply_err(message.to_owned()).encoding(Encoding::TEXT_PLAIN).wait() {
+    if let Err(e) = query
+        .reply_err(message.to_owned())
+        .encoding(Encoding::TEXT_PLAIN)
+        .wait()
+    {
         tracing::warn!(key = %query.key_expr(), "cannot send error reply: {e}");
     }
 }

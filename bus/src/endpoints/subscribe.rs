@@ -68,7 +68,15 @@ impl Bus {
                 }
             })
             .wait()
-            .map_err(|e| BusError::Declare { what: "subscriber", key, reason: e.to_string() })?;
-        Ok(Subscriber { _inner: inner, bad, _msg: PhantomData })
+            .map_err(|e| BusError::Declare {
+                what: "subscriber",
+                key,
+                reason: e.to_string(),
+            })?;
+        Ok(Subscriber {
+            _inner: inner,
+            bad,
+            _msg: PhantomData,
+        })
     }
 }

@@ -3,11 +3,11 @@
 use std::time::{Duration, Instant};
 
 use super::{Env, EnvError};
+use crate::BusError;
 use crate::endpoints::Querier;
 use crate::keys::Name;
 use crate::msg::{Action, EnvSpec, Observation, Reset, StepRequest, Transition};
 use crate::session::Bus;
-use crate::BusError;
 
 /// A simulator in another process, driven through `sim/{env}/{spec,reset,step}`.
 ///
@@ -27,7 +27,12 @@ pub struct RemoteEnv {
 impl RemoteEnv {
     /// Connects to environment `name`, waiting up to `wait` for it to appear; each later call
     /// times out after `timeout`.
-    pub fn connect(bus: &Bus, name: &Name, wait: Duration, timeout: Duration) -> Result<RemoteEnv, BusError> {
+    pub fn connect(
+        bus: &Bus,
+        name: &Name,
+        wait: Duration,
+        timeout: Duration,
+    ) -> Result<RemoteEnv, BusError> {
         let keys = bus.keys();
         let spec_key = keys.sim_spec(name);
         let deadline = Instant::now() + wait;
@@ -35,7 +40,9 @@ impl RemoteEnv {
             let left = deadline.saturating_duration_since(Instant::now());
             match bus.get::<EnvSpec>(&spec_key, left.clamp(Duration::from_millis(50), timeout)) {
                 Ok(spec) => break spec,
-                Err(BusError::NoResponder { .. } | BusError::Timeout { .. }) if Instant::now() < deadline => {
+                Err(BusError::NoResponder { .. } | BusError::Timeout { .. })
+                    if Instant::now() < deadline =>
+                {
                     std::thread::sleep(Duration::from_millis(50).min(left));
                 }
                 Err(BusError::NoResponder { key } | BusError::Timeout { key, .. }) => {
@@ -80,8 +87,15 @@ impl Env for RemoteEnv {
                 None => EnvError::NotReset,
             });
         };
-        self.spec.actions.check(action).map_err(EnvError::InvalidAction)?;
-        let tr = self.step.call(&StepRequest { episode, t, action: action.clone() })?;
+        self.spec
+            .actions
+            .check(action)
+            .map_err(EnvError::InvalidAction)?;
+        let tr = self.step.call(&StepRequest {
+            episode,
+            t,
+            action: action.clone(),
+        })?;
         if tr.done() {
             self.cursor = None;
             self.ended = Some((episode, t + 1));

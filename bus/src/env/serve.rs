@@ -5,11 +5,11 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use super::{Env, EnvError};
+use crate::BusError;
 use crate::endpoints::{Publisher, Queryable, Request};
 use crate::keys::Name;
 use crate::msg::{EnvSpec, Observation, Reset, StepRequest, Transition};
 use crate::session::Bus;
-use crate::BusError;
 
 /// An environment being served. Dropping it withdraws it from the bus.
 #[derive(Debug)]
@@ -56,11 +56,15 @@ where
     let state = Arc::new(Mutex::new(Served { env, cursor: None }));
     let transitions: Publisher<Transition> = bus.publisher(keys.sim_transitions(name))?;
 
-    let spec_q = bus.serve(keys.sim_spec(name), move |_req: Request<EnvSpec>| Ok(spec.clone()))?;
+    let spec_q = bus.serve(keys.sim_spec(name), move |_req: Request<EnvSpec>| {
+        Ok(spec.clone())
+    })?;
 
     let (st, stats_r) = (state.clone(), stats.clone());
     let reset_q = bus.serve(keys.sim_reset(name), move |req: Request<Reset>| {
-        let mut served = st.lock().map_err(|_| "simulator state poisoned".to_owned())?;
+        let mut served = st
+            .lock()
+            .map_err(|_| "simulator state poisoned".to_owned())?;
         let seed = req.body.and_then(|r| r.seed);
         let obs = served.env.reset(seed).map_err(|e| e.to_string())?;
         served.cursor = Some((obs.episode, 0));
@@ -107,5 +111,10 @@ where
         Ok(tr)
     })?;
 
-    Ok(ServedEnv { _spec: spec_q, _reset: reset_q, _step: step_q, stats })
+    Ok(ServedEnv {
+        _spec: spec_q,
+        _reset: reset_q,
+        _step: step_q,
+        stats,
+    })
 }

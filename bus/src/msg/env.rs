@@ -32,12 +32,19 @@ impl ActionSpace {
                 if (*a as usize) < names.len() {
                     Ok(())
                 } else {
-                    Err(format!("action {a} out of range: {} discrete actions", names.len()))
+                    Err(format!(
+                        "action {a} out of range: {} discrete actions",
+                        names.len()
+                    ))
                 }
             }
             (ActionSpace::Continuous { dims }, Action::Continuous(v)) => {
                 if v.len() != dims.len() {
-                    Err(format!("action has {} components, expected {}", v.len(), dims.len()))
+                    Err(format!(
+                        "action has {} components, expected {}",
+                        v.len(),
+                        dims.len()
+                    ))
                 } else if v.iter().any(|x| !x.is_finite()) {
                     Err("action has a non-finite component".to_owned())
                 } else {
@@ -154,10 +161,20 @@ pub struct Trajectory {
 /// Why a [`Trajectory`] is malformed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrajectoryError {
-    #[error("trajectory has {states} states for {actions} actions and {rewards} rewards (need states = actions + 1 = rewards + 1)")]
-    Lengths { states: usize, actions: usize, rewards: usize },
+    #[error(
+        "trajectory has {states} states for {actions} actions and {rewards} rewards (need states = actions + 1 = rewards + 1)"
+    )]
+    Lengths {
+        states: usize,
+        actions: usize,
+        rewards: usize,
+    },
     #[error("state {index} has {got} variables, state 0 has {expected}")]
-    Dimension { index: usize, got: usize, expected: usize },
+    Dimension {
+        index: usize,
+        got: usize,
+        expected: usize,
+    },
     #[error("state {0} has a non-finite value")]
     NonFinite(usize),
 }
@@ -185,12 +202,20 @@ impl Trajectory {
     pub fn validate(&self) -> Result<(), TrajectoryError> {
         let (s, a, r) = (self.states.len(), self.actions.len(), self.rewards.len());
         if s != a + 1 || a != r {
-            return Err(TrajectoryError::Lengths { states: s, actions: a, rewards: r });
+            return Err(TrajectoryError::Lengths {
+                states: s,
+                actions: a,
+                rewards: r,
+            });
         }
         let expected = self.states[0].len();
         for (index, st) in self.states.iter().enumerate() {
             if st.len() != expected {
-                return Err(TrajectoryError::Dimension { index, got: st.len(), expected });
+                return Err(TrajectoryError::Dimension {
+                    index,
+                    got: st.len(),
+                    expected,
+                });
             }
             if st.iter().any(|x| !x.is_finite()) {
                 return Err(TrajectoryError::NonFinite(index));

@@ -10,8 +10,8 @@ mod skill;
 mod stat;
 
 pub use env::{
-    Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Transition,
-    Trajectory, TrajectoryError, VarSpec,
+    Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,
+    TrajectoryError, Transition, VarSpec,
 };
 pub use process::ProcessInfo;
 pub use skill::{

@@ -1,0 +1,94 @@
+//! `skillbus agent …`: agents that drive an environment on the bus.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use skillbus_bus::env::RemoteEnv;
+use skillbus_bus::msg::{Action, ActionSpace, EpisodeStat};
+use skillbus_bus::{Env, Name};
+
+use super::BusArgs;
+
+#[derive(Debug, Subcommand)]
+pub enum AgentCommand {
+    /// Uniformly random actions: a baseline, and the demo of the bus end to end.
+    Random(RandomArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RandomArgs {
+    /// Environment to drive.
+    #[arg(long, default_value = "pinball")]
+    pub env: String,
+    #[arg(long, default_value_t = 5)]
+    pub episodes: u64,
+    /// Step cap per episode (in addition to the environment's own).
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Seconds to wait for the environment to appear.
+    #[arg(long, default_value_t = 10.0)]
+    pub wait: f64,
+    /// Seconds before a step without reply is an error.
+    #[arg(long, default_value_t = 5.0)]
+    pub timeout: f64,
+}
+
+pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
+    match cmd {
+        AgentCommand::Random(a) => random(bus, a),
+    }
+}
+
+fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
+    let (bus, _presence) = bus_args.open_as("agent")?;
+    let env_name = Name::new("env", a.env.clone())?;
+    let mut env = RemoteEnv::connect(
+        &bus,
+        &env_name,
+        Duration::from_secs_f64(a.wait),
+        Duration::from_secs_f64(a.timeout),
+    )
+    .with_context(|| format!("connecting to environment {env_name}"))?;
+    let ActionSpace::Discrete { names } = &env.spec().actions else {
+        bail!("the random agent needs a discrete action space");
+    };
+    let n_actions = names.len() as u32;
+    let agent = Name::new("agent", "random")?;
+    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
+    let mut rng = ChaCha8Rng::seed_from_u64(a.seed);
+    println!("episode  return      steps  end        steps/s");
+    for episode in 0..a.episodes {
+        env.reset(Some(a.seed.wrapping_add(episode)))?;
+        let (mut ret, mut steps, mut end) = (0.0, 0u64, "cap");
+        let start = Instant::now();
+        while steps < a.max_steps {
+            let tr = env.step(&Action::Discrete(rng.random_range(0..n_actions)))?;
+            ret += tr.reward;
+            steps += 1;
+            if tr.terminal {
+                end = "goal";
+                break;
+            }
+            if tr.truncated {
+                end = "truncated";
+                break;
+            }
+        }
+        let rate = steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        println!("{episode:>7}  {ret:>10.1}  {steps:>5}  {end:<9}  {rate:>8.0}");
+        stats.put(&EpisodeStat {
+            agent: agent.to_string(),
+            run: 0,
+            episode,
+            ret,
+            steps,
+            options_used: vec![],
+        })?;
+    }
+    Ok(())
+}

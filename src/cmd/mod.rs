@@ -1,0 +1,53 @@
+//! Command-line interface: parse, then call into a crate. One file per subcommand.
+
+mod agent;
+mod bench;
+mod bus_args;
+mod ps;
+mod sim;
+mod up;
+
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+
+pub use bus_args::BusArgs;
+
+/// skillbus: autonomous robot skill acquisition over Zenoh.
+#[derive(Debug, Parser)]
+#[command(name = "skillbus", version, about, propagate_version = true)]
+pub struct Cli {
+    #[command(flatten)]
+    pub bus: BusArgs,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Serve a simulator on the bus.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
+    /// Run an agent against an environment on the bus.
+    #[command(subcommand)]
+    Agent(agent::AgentCommand),
+    /// List the live skillbus processes on the bus.
+    Ps(ps::PsArgs),
+    /// Start the processes of a manifest and supervise them.
+    Up(up::UpArgs),
+    /// Benchmarks of the bus.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<ExitCode> {
+    match cli.command {
+        Command::Sim(c) => sim::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Agent(c) => agent::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Ps(a) => ps::run(&cli.bus, a).map(|()| ExitCode::SUCCESS),
+        Command::Up(a) => up::run(&cli.bus, a),
+        Command::Bench(c) => bench::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+    }
+}

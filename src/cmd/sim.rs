@@ -1,0 +1,83 @@
+//! `skillbus sim …`: serve a simulator on the bus until Ctrl-C/SIGTERM.
+
+use anyhow::{Context, Result};
+use clap::{Args, Subcommand, ValueEnum};
+use skillbus_bus::Name;
+use skillbus_bus::env::serve_env;
+use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+
+use super::BusArgs;
+
+#[derive(Debug, Subcommand)]
+pub enum SimCommand {
+    /// The Pinball domain (seed §3.3) with the reference physics.
+    Pinball(PinballArgs),
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+pub enum RulesArg {
+    /// Konidaris's Java rules: velocity clip ±1, bounds zero the velocity, random start.
+    Java,
+    /// RLPy's rules: clip ±2, bounds keep the velocity, first start.
+    Rlpy,
+}
+
+#[derive(Debug, Args)]
+pub struct PinballArgs {
+    /// Configuration file, or a built-in name: simple, hard, medium, box, empty.
+    #[arg(long, default_value = "simple")]
+    pub config: String,
+    /// Name of the environment on the bus.
+    #[arg(long, default_value = "pinball")]
+    pub name: String,
+    #[arg(long, value_enum, default_value = "java")]
+    pub rules: RulesArg,
+    /// Seed of the start-state RNG used by resets without a seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Episode step cap (episodes end truncated after this many steps).
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+}
+
+pub fn run(bus: &BusArgs, cmd: SimCommand) -> Result<()> {
+    match cmd {
+        SimCommand::Pinball(a) => pinball(bus, a),
+    }
+}
+
+fn pinball(bus_args: &BusArgs, a: PinballArgs) -> Result<()> {
+    let name = Name::new("env", a.name.clone())?;
+    let config = PinballConfig::resolve(&a.config)
+        .with_context(|| format!("loading Pinball configuration {}", a.config))?;
+    let rules = match a.rules {
+        RulesArg::Java => Rules::Java,
+        RulesArg::Rlpy => Rules::Rlpy,
+    };
+    let env = Pinball::new(
+        config,
+        PinballOptions {
+            rules,
+            seed: a.seed,
+            max_steps: a.max_steps,
+        },
+    );
+    let shutdown = crate::signal::shutdown_channel()?;
+    let (bus, _presence) = bus_args.open_as("sim")?;
+    let served = serve_env(&bus, &name, env).context("serving the environment")?;
+    tracing::info!(
+        "serving Pinball ({}) as env {name} on {}",
+        a.config,
+        bus.keys().sim_step(&name)
+    );
+    let _ = shutdown.recv();
+    let stats = served.stats();
+    tracing::info!(
+        resets = stats.resets.load(std::sync::atomic::Ordering::Relaxed),
+        steps = stats.steps.load(std::sync::atomic::Ordering::Relaxed),
+        "shutting down"
+    );
+    drop(served);
+    bus.close()?;
+    Ok(())
+}
