@@ -1,5 +1,6 @@
 //! Tidy checks of the source tree: every file opens with a `//!` line, and algorithm modules do
 //! no I/O (DESIGN.md §2 rule 1: they never import zenoh or tokio).
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
 

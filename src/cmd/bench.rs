@@ -3,8 +3,8 @@
 
 use std::io::Read;
 use std::process::{Command, Stdio};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, bail};
@@ -31,11 +31,14 @@ pub enum BenchCommand {
 #[derive(Debug, Args)]
 pub struct BusBenchArgs {
     /// Messages per throughput run.
-    #[arg(long, default_value_t = 200_000)]
+    #[arg(long, default_value_t = 1_000_000)]
     pub messages: u64,
     /// Round trips per latency run.
     #[arg(long, default_value_t = 5_000)]
     pub round_trips: u64,
+    /// Interleaved repetitions of every measurement; medians are reported.
+    #[arg(long, default_value_t = 5)]
+    pub rounds: usize,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -139,58 +142,66 @@ impl Harness {
 fn bench_bus(_bus: &BusArgs, a: BusBenchArgs) -> Result<()> {
     let h = Harness::open()?;
     let eq = codec::encode(&sample_transition())?.len();
+    let rounds = a.rounds.max(1);
     println!(
-        "bus throughput, {} messages, publisher and subscriber in two processes (loopback TCP)",
+        "bus throughput: {} messages per run, {rounds} interleaved runs each, publisher and subscriber \
+         in two processes (loopback TCP); medians",
         a.messages
     );
-    let raw8 = throughput(&h, PeerKind::Raw8, a.messages)?;
-    let raw_eq = throughput(&h, PeerKind::RawEqual, a.messages)?;
-    let typed = throughput(&h, PeerKind::Typed, a.messages)?;
-    println!("  raw zenoh, 8-byte payload        {:>10.0} msg/s", raw8);
+    let (mut raw8, mut raw_eq, mut typed) = (Vec::new(), Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        raw8.push(throughput(&h, PeerKind::Raw8, a.messages)?);
+        raw_eq.push(throughput(&h, PeerKind::RawEqual, a.messages)?);
+        typed.push(throughput(&h, PeerKind::Typed, a.messages)?);
+    }
+    let (raw8, raw_eq, typed) = (median(raw8), median(raw_eq), median(typed));
+    println!("  raw zenoh, 8-byte payload         {raw8:>10.0} msg/s");
+    println!("  raw zenoh, {eq}-byte payload       {raw_eq:>10.0} msg/s");
     println!(
-        "  raw zenoh, {eq}-byte payload       {:>10.0} msg/s",
-        raw_eq
-    );
-    println!(
-        "  skillbus Transition ({eq} bytes)   {:>10.0} msg/s  = {:.0} % of raw same size, {:.0} % of raw 8-byte",
-        typed,
+        "  skillbus Transition ({eq} bytes)   {typed:>10.0} msg/s  = {:.0} % of raw same size, {:.0} % of raw 8-byte",
         100.0 * typed / raw_eq,
         100.0 * typed / raw8
     );
-    println!("round trip, {} queries, two processes", a.round_trips);
-    let raw = round_trip(&h, PeerKind::RawQueryable, a.round_trips)?;
-    let env = round_trip(&h, PeerKind::Env, a.round_trips)?;
     println!(
-        "  raw zenoh query (8 bytes)        median {:>7.1} µs  mean {:>7.1} µs",
-        raw.0, raw.1
+        "round trip: {} queries per run, {rounds} interleaved runs each; medians",
+        a.round_trips
     );
+    let (mut raw, mut env) = (Vec::new(), Vec::new());
+    for _ in 0..rounds {
+        raw.push(round_trip(&h, PeerKind::RawQueryable, a.round_trips)?);
+        env.push(round_trip(&h, PeerKind::Env, a.round_trips)?);
+    }
+    let (raw, env) = (median(raw), median(env));
+    println!("  raw zenoh query (8-byte reply)   {raw:>7.1} µs");
     println!(
-        "  RemoteEnv step (Pinball)         median {:>7.1} µs  mean {:>7.1} µs  = {:.2}× raw (median)",
-        env.0,
-        env.1,
-        env.0 / raw.0
+        "  RemoteEnv step (Pinball)         {env:>7.1} µs  = {:.2}× raw",
+        env / raw
     );
     Ok(())
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// Subscribes, starts a publishing peer, and returns received messages per second.
 fn throughput(h: &Harness, kind: PeerKind, n: u64) -> Result<f64> {
     let key = format!("skillbus/{}/bench/{kind:?}", h.ns);
+    // Arrival times as nanoseconds since `base`, in atomics: the counting itself must cost
+    // next to nothing, or it would hide the difference being measured.
+    let base = Instant::now();
     let count = Arc::new(AtomicU64::new(0));
-    let first = Arc::new(Mutex::new(None::<Instant>));
-    let last = Arc::new(Mutex::new(None::<Instant>));
+    let first = Arc::new(AtomicU64::new(0));
+    let last = Arc::new(AtomicU64::new(0));
     let on_msg = {
         let (count, first, last) = (count.clone(), first.clone(), last.clone());
         move || {
-            let now = Instant::now();
+            let now = base.elapsed().as_nanos() as u64;
             if count.fetch_add(1, Ordering::Relaxed) == 0 {
-                if let Ok(mut f) = first.lock() {
-                    *f = Some(now);
-                }
+                first.store(now, Ordering::Relaxed);
             }
-            if let Ok(mut l) = last.lock() {
-                *l = Some(now);
-            }
+            last.store(now, Ordering::Relaxed);
         }
     };
     let _raw_sub;
@@ -231,20 +242,18 @@ fn throughput(h: &Harness, kind: PeerKind, n: u64) -> Result<f64> {
     }
     let _ = child.wait();
     let received = count.load(Ordering::Relaxed);
-    let (Ok(f), Ok(l)) = (first.lock(), last.lock()) else {
-        bail!("bench state poisoned")
-    };
-    let (Some(f), Some(l)) = (*f, *l) else {
-        bail!("no message received for {kind:?}")
-    };
+    if received < 2 {
+        bail!("no messages received for {kind:?}");
+    }
     if received < n {
         println!("  ({kind:?}: received {received} of {n})");
     }
-    Ok(received.saturating_sub(1) as f64 / (l - f).as_secs_f64().max(1e-9))
+    let span = (last.load(Ordering::Relaxed) - first.load(Ordering::Relaxed)) as f64 * 1e-9;
+    Ok((received - 1) as f64 / span.max(1e-9))
 }
 
-/// Starts a serving peer and measures `n` round trips: (median µs, mean µs).
-fn round_trip(h: &Harness, kind: PeerKind, n: u64) -> Result<(f64, f64)> {
+/// Starts a serving peer and measures `n` round trips: the median, in µs.
+fn round_trip(h: &Harness, kind: PeerKind, n: u64) -> Result<f64> {
     let key = format!("skillbus/{}/bench/{kind:?}", h.ns);
     let mut child = h.spawn(kind, &key, 0)?;
     let mut samples = Vec::with_capacity(n as usize);
@@ -305,10 +314,9 @@ fn round_trip(h: &Harness, kind: PeerKind, n: u64) -> Result<(f64, f64)> {
     }
     drop(child.stdin.take());
     let _ = child.wait();
-    samples.sort();
-    let median = samples[samples.len() / 2].as_secs_f64() * 1e6;
-    let mean = samples.iter().map(Duration::as_secs_f64).sum::<f64>() / samples.len() as f64 * 1e6;
-    Ok((median, mean))
+    Ok(median(
+        samples.iter().map(|d| d.as_secs_f64() * 1e6).collect(),
+    ))
 }
 
 /// The peer process: publishes `count` messages, or serves until its stdin closes.
@@ -342,9 +350,9 @@ fn peer(bus_args: &BusArgs, a: PeerArgs) -> Result<()> {
                 std::thread::sleep(Duration::from_millis(10));
             }
             let payload = vec![7u8; len];
+            let mut t = tr;
             for i in 0..a.count {
                 if a.kind == PeerKind::Typed {
-                    let mut t = tr.clone();
                     t.t = i;
                     typed.put(&t)?;
                 } else {

@@ -1,4 +1,5 @@
 //! Cross-process system tests: real `skillbus` processes, real Zenoh sessions on loopback.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod bad_messages;
 mod mesh;

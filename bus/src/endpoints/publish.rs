@@ -1,6 +1,7 @@
 //! Typed publisher: encodes each message with its schema and puts it on one key.
 
 use std::marker::PhantomData;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use zenoh::Wait;
 use zenoh::bytes::Encoding;
@@ -15,13 +16,17 @@ use crate::{BusError, codec};
 pub struct Publisher<T> {
     inner: zenoh::pubsub::Publisher<'static>,
     key: String,
+    /// Size of the last message, so the next buffer is allocated once at the right size.
+    size_hint: AtomicUsize,
     _msg: PhantomData<fn(T)>,
 }
 
 impl<T: Message> Publisher<T> {
     /// Encodes and publishes `msg`.
     pub fn put(&self, msg: &T) -> Result<(), BusError> {
-        let bytes = codec::encode(msg)?;
+        let mut bytes = Vec::with_capacity(self.size_hint.load(Ordering::Relaxed));
+        codec::encode_into(msg, &mut bytes)?;
+        self.size_hint.store(bytes.len(), Ordering::Relaxed);
         self.inner.put(bytes).wait().map_err(|e| BusError::Publish {
             key: self.key.clone(),
             reason: e.to_string(),
@@ -66,6 +71,7 @@ impl Bus {
         Ok(Publisher {
             inner,
             key,
+            size_hint: AtomicUsize::new(128),
             _msg: PhantomData,
         })
     }

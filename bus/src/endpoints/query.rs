@@ -66,7 +66,12 @@ impl Bus {
         timeout: Duration,
         target: QueryTarget,
     ) -> Result<Replies, BusError> {
-        let builder = self.session.get(selector).target(target).timeout(timeout);
+        let builder = self
+            .session
+            .get(selector)
+            .target(target)
+            .timeout(timeout)
+            .express(true);
         match payload {
             Some((bytes, enc)) => builder.payload(bytes).encoding(enc).wait(),
             None => builder.wait(),
@@ -187,6 +192,8 @@ impl Bus {
             .session
             .declare_querier(key.clone())
             .timeout(timeout)
+            // Request/response: never wait for a batch to fill.
+            .express(true)
             .wait()
             .map_err(|e| BusError::Declare {
                 what: "querier",

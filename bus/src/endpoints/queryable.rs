@@ -132,6 +132,7 @@ impl Bus {
                         None => query.reply(query.key_expr().clone(), bytes),
                     }
                     .encoding(reply_encoding.clone())
+                    .express(true)
                     .wait(),
                     Err(message) => {
                         reply_error(&query, &message);

@@ -12,11 +12,11 @@ use crate::BusError;
 use crate::msg::Message;
 use crate::session::Bus;
 
-/// One received sample: a decoded put, or a delete.
+/// One received sample: a decoded put, or a delete. The key is borrowed for the callback.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Update<T> {
-    Put { key: String, value: T },
-    Delete { key: String },
+pub enum Update<'k, T> {
+    Put { key: &'k str, value: T },
+    Delete { key: &'k str },
 }
 
 /// A subscription. Dropping it undeclares it.
@@ -40,7 +40,7 @@ impl Bus {
     pub fn subscribe<T, F>(&self, key: String, on_update: F) -> Result<Subscriber<T>, BusError>
     where
         T: Message + Send + 'static,
-        F: Fn(Update<T>) + Send + Sync + 'static,
+        F: Fn(Update<'_, T>) + Send + Sync + 'static,
     {
         let expected = encoding_of::<T>();
         let bad = Arc::new(AtomicU64::new(0));
@@ -50,7 +50,7 @@ impl Bus {
             .session
             .declare_subscriber(key.clone())
             .callback(move |sample| {
-                let key = sample.key_expr().as_str().to_owned();
+                let key = sample.key_expr().as_str();
                 if sample.kind() == SampleKind::Delete {
                     on_update(Update::Delete { key });
                     return;
@@ -61,7 +61,7 @@ impl Bus {
                         counter.fetch_add(1, Ordering::Relaxed);
                         let source = match sample.source_info() {
                             Some(info) => format!("{key} from {}", info.source_id().zid()),
-                            None => key,
+                            None => key.to_owned(),
                         };
                         bus_bad.record(&source, T::SCHEMA, &e);
                     }

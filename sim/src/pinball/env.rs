@@ -1,0 +1,291 @@
+//! Pinball as a [`skillbus_bus::Env`]: options, spec, episodes, rewards and step cap.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, Observation, Transition, VarSpec};
+use skillbus_bus::{Env, EnvError};
+
+use super::config::PinballConfig;
+use super::geometry::Table;
+use super::physics::{self, Ball, Rules, Thrust};
+
+/// Reward for reaching the goal (it replaces the step's cost).
+pub const GOAL_REWARD: f64 = 10_000.0;
+
+/// How a [`Pinball`] runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct PinballOptions {
+    /// Java (default) or RLPy rules.
+    pub rules: Rules,
+    /// Seed of the start-point RNG used by resets without a seed of their own.
+    pub seed: u64,
+    /// Episode step cap: the step that reaches it is `truncated` (0 behaves like 1).
+    pub max_steps: Option<u64>,
+}
+
+/// Where the environment is between calls.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Phase {
+    NotReset,
+    Running,
+    Over,
+}
+
+/// The Pinball domain (seed §3.3) with the reference physics of DESIGN.md §6.
+///
+/// State `[x, y, ẋ, ẏ]`; actions `+x`, `+y`, `-x`, `-y`, `none` (indices 0–4); reward −1 for
+/// `none`, −5 for a thrust, +10000 on reaching the goal, which ends the episode (`terminal`).
+/// With a step cap the step that reaches it ends the episode as `truncated` instead.
+///
+/// The spec declares `x, y ∈ [0, 1]` and `ẋ, ẏ ∈ [−c, c]` with `c` the thrust clip (1 for Java
+/// rules, 2 for RLPy). These are feature-scaling bounds, not hard limits: a collision can turn
+/// a clipped velocity into one with a component up to `c·√2`, and the velocity after a bounce
+/// is not clipped again until the next thrust. Consumers that scale to `[0, 1]` clamp values
+/// outside the declared bounds to the bounds (see [`VarSpec`]).
+#[derive(Debug, Clone)]
+pub struct Pinball {
+    config: PinballConfig,
+    table: Table,
+    options: PinballOptions,
+    spec: EnvSpec,
+    rng: ChaCha8Rng,
+    ball: Ball,
+    phase: Phase,
+    /// Episode counter: the last reset's episode number (`None` before the first reset).
+    episode: Option<u64>,
+    /// Steps taken in the current episode.
+    t: u64,
+}
+
+impl Pinball {
+    /// A Pinball environment on `config`; call [`Env::reset`] before stepping.
+    pub fn new(config: PinballConfig, options: PinballOptions) -> Self {
+        let table = Table::new(&config);
+        let spec = spec(&config, &options);
+        Pinball {
+            table,
+            spec,
+            rng: ChaCha8Rng::seed_from_u64(options.seed),
+            ball: Ball::default(),
+            phase: Phase::NotReset,
+            episode: None,
+            t: 0,
+            config,
+            options,
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PinballConfig {
+        &self.config
+    }
+
+    /// The options.
+    pub fn options(&self) -> &PinballOptions {
+        &self.options
+    }
+
+    /// The current state `[x, y, ẋ, ẏ]`.
+    pub fn state(&self) -> [f64; 4] {
+        self.ball.to_array()
+    }
+
+    /// Steps taken in the current episode.
+    pub fn t(&self) -> u64 {
+        self.t
+    }
+
+    /// Starts a new episode from a given state instead of a start point (for tests and
+    /// demonstrations). The state is used as given.
+    pub fn reset_to(&mut self, state: [f64; 4]) -> Observation {
+        let episode = self.next_episode();
+        self.ball = Ball::from_array(state);
+        Observation {
+            episode,
+            state: state.to_vec(),
+        }
+    }
+
+    /// The start point a reset uses: random (Java) or the first (RLPy).
+    fn start_index(&mut self, seed: Option<u64>) -> usize {
+        let n = self.config.starts().len() as u64;
+        if !self.options.rules.random_start() || n <= 1 {
+            return 0;
+        }
+        let index = match seed {
+            Some(s) => ChaCha8Rng::seed_from_u64(s).random_range(0..n),
+            None => self.rng.random_range(0..n),
+        };
+        index as usize
+    }
+
+    fn next_episode(&mut self) -> u64 {
+        let episode = self.episode.map_or(0, |e| e + 1);
+        self.episode = Some(episode);
+        self.t = 0;
+        self.phase = Phase::Running;
+        episode
+    }
+}
+
+/// The spec for a configuration and options.
+fn spec(config: &PinballConfig, options: &PinballOptions) -> EnvSpec {
+    let clip = options.rules.clip();
+    let var = |name: &str, low: f64, high: f64| VarSpec {
+        name: name.to_owned(),
+        low,
+        high,
+    };
+    EnvSpec {
+        kind: "pinball".to_owned(),
+        variables: vec![
+            var("x", 0.0, 1.0),
+            var("y", 0.0, 1.0),
+            var("xdot", -clip, clip),
+            var("ydot", -clip, clip),
+        ],
+        actions: ActionSpace::Discrete {
+            names: Thrust::NAMES.iter().map(|n| (*n).to_owned()).collect(),
+        },
+        abstractions: vec![],
+        geometry: Some(config.geometry()),
+        max_steps: options.max_steps,
+    }
+}
+
+impl Env for Pinball {
+    fn spec(&self) -> &EnvSpec {
+        &self.spec
+    }
+
+    fn reset(&mut self, seed: Option<u64>) -> Result<Observation, EnvError> {
+        let index = self.start_index(seed);
+        let [x, y] = self
+            .config
+            .starts()
+            .get(index)
+            .copied()
+            .unwrap_or([0.5, 0.5]);
+        Ok(self.reset_to([x, y, 0.0, 0.0]))
+    }
+
+    fn step(&mut self, action: &Action) -> Result<Transition, EnvError> {
+        self.spec
+            .actions
+            .check(action)
+            .map_err(EnvError::InvalidAction)?;
+        let thrust = match action {
+            Action::Discrete(a) => Thrust::from_index(*a),
+            Action::Continuous(_) => None,
+        };
+        let Some(thrust) = thrust else {
+            return Err(EnvError::InvalidAction(format!(
+                "{action:?} is not a Pinball action"
+            )));
+        };
+        let episode = match (self.phase, self.episode) {
+            (Phase::Running, Some(e)) => e,
+            (Phase::Over, Some(e)) => {
+                return Err(EnvError::EpisodeOver {
+                    episode: e,
+                    t: self.t,
+                });
+            }
+            _ => return Err(EnvError::NotReset),
+        };
+        let state = self.ball.to_array();
+        let terminal = physics::step(&self.table, self.options.rules, &mut self.ball, thrust);
+        let t = self.t;
+        self.t += 1;
+        let truncated = !terminal && self.options.max_steps.is_some_and(|m| self.t >= m);
+        if terminal || truncated {
+            self.phase = Phase::Over;
+        }
+        Ok(Transition {
+            episode,
+            t,
+            state: state.to_vec(),
+            action: action.clone(),
+            reward: if terminal { GOAL_REWARD } else { thrust.cost() },
+            next_state: self.ball.to_array().to_vec(),
+            terminal,
+            truncated,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pinball(name: &str, options: PinballOptions) -> Pinball {
+        Pinball::new(PinballConfig::builtin(name).unwrap(), options)
+    }
+
+    #[test]
+    fn spec_declares_variables_actions_geometry() {
+        let p = pinball("simple", PinballOptions::default());
+        let s = p.spec();
+        assert_eq!(s.kind, "pinball");
+        let names: Vec<_> = s.variables.iter().map(|v| v.name.as_str()).collect();
+        assert_eq!(names, ["x", "y", "xdot", "ydot"]);
+        assert_eq!((s.variables[2].low, s.variables[2].high), (-1.0, 1.0));
+        assert_eq!(
+            s.actions,
+            ActionSpace::Discrete {
+                names: vec![
+                    "+x".into(),
+                    "+y".into(),
+                    "-x".into(),
+                    "-y".into(),
+                    "none".into()
+                ]
+            }
+        );
+        assert_eq!(s.geometry.as_ref().map(|g| g.polygons.len()), Some(10));
+        let r = pinball(
+            "simple",
+            PinballOptions {
+                rules: Rules::Rlpy,
+                max_steps: Some(7),
+                ..Default::default()
+            },
+        );
+        assert_eq!(
+            (r.spec().variables[3].low, r.spec().variables[3].high),
+            (-2.0, 2.0)
+        );
+        assert_eq!(r.spec().max_steps, Some(7));
+    }
+
+    #[test]
+    fn errors_before_reset_and_for_bad_actions() {
+        let mut p = pinball("simple", PinballOptions::default());
+        assert!(matches!(
+            p.step(&Action::Discrete(0)),
+            Err(EnvError::NotReset)
+        ));
+        p.reset(None).unwrap();
+        assert!(matches!(
+            p.step(&Action::Discrete(5)),
+            Err(EnvError::InvalidAction(_))
+        ));
+        assert!(matches!(
+            p.step(&Action::Continuous(vec![0.0])),
+            Err(EnvError::InvalidAction(_))
+        ));
+        let tr = p.step(&Action::Discrete(4)).unwrap();
+        assert_eq!((tr.episode, tr.t, tr.reward), (0, 0, -1.0));
+        assert_eq!(tr.state, vec![0.2, 0.9, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn episodes_count_up() {
+        let mut p = pinball("simple", PinballOptions::default());
+        assert_eq!(p.reset(None).unwrap().episode, 0);
+        p.step(&Action::Discrete(1)).unwrap();
+        let o = p.reset(Some(3)).unwrap();
+        assert_eq!((o.episode, p.t()), (1, 0));
+        assert_eq!(o.state, vec![0.2, 0.9, 0.0, 0.0]);
+    }
+}
