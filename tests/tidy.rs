@@ -125,7 +125,7 @@ fn algorithm_modules_do_no_io() {
 
 #[test]
 fn algorithm_crates_depend_on_the_bus_without_its_transport() {
-    for krate in ["sim"] {
+    for krate in ["sim", "agents/learn", "dashboards"] {
         let manifest =
             std::fs::read_to_string(Path::new(ROOT).join(krate).join("Cargo.toml")).unwrap();
         for dep in ["zenoh", "tokio"] {

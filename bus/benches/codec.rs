@@ -48,7 +48,7 @@ fn skill() -> SkillDef {
         initiation: Classifier {
             kind: ClassifierKind::Logistic,
             degree: 2,
-            inputs: 4,
+            bounds: vec![(0.0, 1.0), (0.0, 1.0), (-1.0, 1.0), (-1.0, 1.0)],
             weights: (0..81).map(|i| i as f64 * 0.1 - 4.0).collect(),
             max_distance: Some(0.1),
             positives: vec![vec![0.5, 0.5, 0.0, 0.1]; 20],

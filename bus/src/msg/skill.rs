@@ -18,6 +18,18 @@ pub struct FourierSpec {
     pub kind: FourierKind,
 }
 
+impl FourierSpec {
+    /// Number of basis functions over `inputs` variables: (n+1)^m for the full basis, m·(n+1)
+    /// for the independent one; `None` if that does not fit in memory's address space.
+    pub fn num_features(&self, inputs: usize) -> Option<usize> {
+        let per_var = (self.order as usize).checked_add(1)?;
+        match self.kind {
+            FourierKind::Full => per_var.checked_pow(u32::try_from(inputs).ok()?),
+            FourierKind::Independent => per_var.checked_mul(inputs),
+        }
+    }
+}
+
 /// One feature of the abstract state, computed from the full state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum StateFeature {
@@ -62,18 +74,52 @@ pub enum ClassifierKind {
     Svm,
 }
 
-/// An initiation-set classifier over polynomial features of the abstract state.
+/// An initiation-set classifier: a linear decision function over full tensor-product polynomial
+/// features of the environment state (seed §3.3.1).
+///
+/// Each state variable `i` is scaled to `[0, 1]` by `bounds[i]` (clamped), the features are all
+/// products `Π x_i^{a_i}` with `a_i ∈ 0..=degree` ((degree+1)^inputs of them, enumerated
+/// lexicographically with the last variable fastest; the all-zero exponent is the constant), and
+/// the classifier accepts a state when `weights · φ(x) ≥ 0` and, with `max_distance`, the raw
+/// state lies within that Euclidean distance of one of `positives`. `Always` accepts every state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Classifier {
     pub kind: ClassifierKind,
     /// Degree of the full tensor polynomial features.
     pub degree: u32,
-    /// Number of input variables.
-    pub inputs: u32,
+    /// Scaling bounds of each input variable (one per state variable).
+    pub bounds: Vec<(f64, f64)>,
     pub weights: Vec<f64>,
     /// Accept only within this Euclidean distance of a stored positive example (seed δ_max).
     pub max_distance: Option<f64>,
+    /// Positive examples (raw states) kept for the `max_distance` constraint.
     pub positives: Vec<Vec<f64>>,
+}
+
+impl Classifier {
+    /// A classifier that accepts every state over `bounds` (before any data).
+    pub fn always(bounds: Vec<(f64, f64)>) -> Classifier {
+        Classifier {
+            kind: ClassifierKind::Always,
+            degree: 0,
+            bounds,
+            weights: vec![],
+            max_distance: None,
+            positives: vec![],
+        }
+    }
+
+    /// Number of input variables.
+    pub fn inputs(&self) -> usize {
+        self.bounds.len()
+    }
+
+    /// Number of polynomial features (and so of weights, except for `Always`).
+    pub fn num_features(&self) -> Option<usize> {
+        (self.degree as usize)
+            .checked_add(1)?
+            .checked_pow(u32::try_from(self.inputs()).ok()?)
+    }
 }
 
 /// Where a skill ends: the target event it was built to reach.

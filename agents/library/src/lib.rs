@@ -1,0 +1,1 @@
+//! skillbus-library: the skill library store (SQLite persistence, query semantics, bus service).

@@ -1,0 +1,1 @@
+//! skillbus-dashboards: static figures (learning curves, trajectories, heatmaps) and dashboards.
