@@ -240,3 +240,79 @@ impl Bus {
             .map_err(|e| BusError::Open(format!("close: {e}")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn config_file(text: &str) -> (tempfile::TempDir, PathBuf) {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("zenoh.json5");
+        std::fs::write(&path, text).unwrap();
+        (dir, path)
+    }
+
+    #[test]
+    fn a_bad_zenoh_config_file_names_the_file_and_the_problem() {
+        let (_dir, path) =
+            config_file("{ mode: \"peer\",\n  listen: { endpoints: [\"tcp/127.0.0.1:0\"] \n");
+        let cfg = BusConfig {
+            config_file: Some(path.clone()),
+            ..BusConfig::default()
+        };
+        let err = cfg
+            .zenoh_config(Rendezvous::Joiner)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(&path.display().to_string()), "{err}");
+        let (_dir, path) = config_file("{ mode: \"peer\", no_such_section: { a: 1 } }");
+        let cfg = BusConfig {
+            config_file: Some(path),
+            ..BusConfig::default()
+        };
+        let err = cfg
+            .zenoh_config(Rendezvous::Joiner)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("no_such_section") || err.contains("unknown"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_zenoh_config_file_configures_the_session() {
+        let (_dir, path) =
+            config_file(r#"{ mode: "peer", listen: { endpoints: ["tcp/127.0.0.1:0"] } }"#);
+        let cfg = BusConfig {
+            config_file: Some(path),
+            ..BusConfig::default()
+        };
+        let bus = Bus::open(&cfg).unwrap();
+        let locators = bus.locators();
+        assert_eq!(locators.len(), 1, "{locators:?}");
+        assert!(locators[0].starts_with("tcp/127.0.0.1:") && !locators[0].ends_with(":7447"));
+        bus.close().unwrap();
+    }
+
+    #[test]
+    fn the_default_is_the_rendezvous_and_explicit_endpoints_replace_it() {
+        let d = BusConfig::default();
+        let holder = d.zenoh_config(Rendezvous::Holder).unwrap();
+        let joiner = d.zenoh_config(Rendezvous::Joiner).unwrap();
+        let get = |c: &zenoh::Config, k: &str| c.get_json(k).unwrap();
+        assert!(get(&holder, "listen/endpoints").contains("7447"));
+        assert!(!get(&holder, "connect/endpoints").contains("7447"));
+        assert!(get(&joiner, "connect/endpoints").contains("7447"));
+        assert!(!get(&joiner, "listen/endpoints").contains("7447"));
+        assert_eq!(get(&joiner, "scouting/multicast/enabled"), "false");
+        let explicit = BusConfig {
+            connect: vec!["tcp/10.0.0.2:7447".into()],
+            ..BusConfig::default()
+        };
+        let c = explicit.zenoh_config(Rendezvous::Holder).unwrap();
+        assert!(get(&c, "connect/endpoints").contains("10.0.0.2"));
+        let listen = get(&c, "listen/endpoints");
+        assert!(!listen.contains("127.0.0.1:7447"), "{listen}");
+    }
+}
