@@ -74,6 +74,42 @@ impl std::str::FromStr for Name {
     }
 }
 
+/// The per-name query families under `library/` (`library/{item}/{name}`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LibraryItem {
+    /// `library/skill/{id}[?version=N]` → SkillRecord.
+    Skill,
+    /// `library/versions/{id}` → SkillPage of every version, oldest first.
+    Versions,
+    /// `library/retire/{id}`: acknowledged retirement → PutAck.
+    Retire,
+    /// `library/applicable/{env}?state=…` → ApplicableList.
+    Applicable,
+    /// `library/tree/{root}` → SkillPage, the root then its descendants.
+    Tree,
+    /// `library/forest/{env}` → SkillPage, every active skill of the env, parents first.
+    Forest,
+    /// `library/env/{env}`: the EnvEntry; with an EnvSpec body, registers it.
+    Env,
+    /// `library/log/{store}?after=N` → LogPage (replica catch-up).
+    Log,
+}
+
+impl LibraryItem {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            LibraryItem::Skill => "skill",
+            LibraryItem::Versions => "versions",
+            LibraryItem::Retire => "retire",
+            LibraryItem::Applicable => "applicable",
+            LibraryItem::Tree => "tree",
+            LibraryItem::Forest => "forest",
+            LibraryItem::Env => "env",
+            LibraryItem::Log => "log",
+        }
+    }
+}
+
 /// Key expressions of one namespace: `skillbus/{ns}/…`.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Keys {
@@ -153,6 +189,42 @@ impl Keys {
     pub fn all_library(&self) -> String {
         self.key(format_args!("library/**"))
     }
+    /// `library/put`: acknowledged write of a SkillDef (query) → PutAck.
+    pub fn library_put(&self) -> String {
+        self.key(format_args!("library/put"))
+    }
+    /// `library/skills`: filtered, paged listing → SkillPage.
+    pub fn library_skills(&self) -> String {
+        self.key(format_args!("library/skills"))
+    }
+    /// `library/envs`: the environments a store knows → EnvList.
+    pub fn library_envs(&self) -> String {
+        self.key(format_args!("library/envs"))
+    }
+    /// `library/stats`: every store's LibraryStats.
+    pub fn library_stats(&self) -> String {
+        self.key(format_args!("library/stats"))
+    }
+    /// `library/{item}/{name}`, e.g. `library/skill/{id}`.
+    pub fn library_item(&self, item: LibraryItem, name: &Name) -> String {
+        self.key(format_args!("library/{}/{name}", item.as_str()))
+    }
+    /// `library/{item}/*`: the key a store serves `item` queries on.
+    pub fn library_items(&self, item: LibraryItem) -> String {
+        self.key(format_args!("library/{}/*", item.as_str()))
+    }
+    /// Extracts `{name}` from a `library/{item}/{name}` key of this namespace.
+    pub fn parse_library_item<'k>(&self, item: LibraryItem, key: &'k str) -> Option<&'k str> {
+        let prefix = self.key(format_args!("library/{}/", item.as_str()));
+        let name = key.strip_prefix(prefix.as_str())?;
+        (!name.is_empty() && !name.contains('/')).then_some(name)
+    }
+    /// Extracts `{skill}` from a `skills/{skill}` key of this namespace.
+    pub fn parse_skill<'k>(&self, key: &'k str) -> Option<&'k str> {
+        let prefix = self.key(format_args!("skills/"));
+        let name = key.strip_prefix(prefix.as_str())?;
+        (!name.is_empty() && !name.contains('/')).then_some(name)
+    }
     /// `abstraction/select`.
     pub fn abstraction_select(&self) -> String {
         self.key(format_args!("abstraction/select"))
@@ -220,6 +292,31 @@ mod tests {
             Some("pinball")
         );
         assert_eq!(k.parse_env("skillbus/other/sim/pinball/spec"), None);
+    }
+
+    #[test]
+    fn library_keys_build_and_parse() {
+        let k = Keys::new(Name::new("namespace", "exp1").unwrap());
+        let id = Name::new("skill", "reach-7").unwrap();
+        assert_eq!(k.library_put(), "skillbus/exp1/library/put");
+        assert_eq!(k.library_skills(), "skillbus/exp1/library/skills");
+        let key = k.library_item(LibraryItem::Skill, &id);
+        assert_eq!(key, "skillbus/exp1/library/skill/reach-7");
+        assert_eq!(
+            k.library_items(LibraryItem::Applicable),
+            "skillbus/exp1/library/applicable/*"
+        );
+        assert_eq!(
+            k.parse_library_item(LibraryItem::Skill, &key),
+            Some("reach-7")
+        );
+        assert_eq!(k.parse_library_item(LibraryItem::Tree, &key), None);
+        assert_eq!(
+            k.parse_library_item(LibraryItem::Skill, "skillbus/exp1/library/skill/a/b"),
+            None
+        );
+        assert_eq!(k.parse_skill(&k.skill(&id)), Some("reach-7"));
+        assert_eq!(k.parse_skill("skillbus/other/skills/reach-7"), None);
     }
 
     #[test]

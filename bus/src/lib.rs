@@ -17,7 +17,7 @@ pub mod session;
 
 pub use codec::CodecError;
 pub use env::{Env, EnvError};
-pub use keys::{KeyError, Keys, Name};
+pub use keys::{KeyError, Keys, LibraryItem, Name};
 pub use msg::Message;
 
 #[cfg(feature = "transport")]

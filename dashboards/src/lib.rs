@@ -1,1 +1,4 @@
 //! skillbus-dashboards: static figures (learning curves, trajectories, heatmaps) and dashboards.
+
+pub mod figures;
+pub mod report;

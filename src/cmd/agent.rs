@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use skillbus_bus::env::RemoteEnv;
 use skillbus_bus::msg::{Action, ActionSpace, EpisodeStat};
 use skillbus_bus::{Env, Name};
+use skillbus_learn::{FlatConfig, FlatLearner};
 
 use super::BusArgs;
 
@@ -16,20 +17,16 @@ use super::BusArgs;
 pub enum AgentCommand {
     /// Uniformly random actions: a baseline, and the demo of the bus end to end.
     Random(RandomArgs),
+    /// The flat Sarsa learner (seed §3.3.1's baseline) against a remote environment.
+    Flat(FlatArgs),
 }
 
+/// Which environment to drive and how patient to be with it.
 #[derive(Debug, Args)]
-pub struct RandomArgs {
+pub struct RemoteArgs {
     /// Environment to drive.
     #[arg(long, default_value = "pinball")]
     pub env: String,
-    #[arg(long, default_value_t = 5)]
-    pub episodes: u64,
-    /// Step cap per episode (in addition to the environment's own).
-    #[arg(long, default_value_t = 1000)]
-    pub max_steps: u64,
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
     /// Seconds to wait for the environment to appear.
     #[arg(long, default_value_t = 10.0)]
     pub wait: f64,
@@ -38,22 +35,66 @@ pub struct RandomArgs {
     pub timeout: f64,
 }
 
+impl RemoteArgs {
+    fn connect(&self, bus: &skillbus_bus::Bus) -> Result<RemoteEnv> {
+        let name = Name::new("env", self.env.clone())?;
+        RemoteEnv::connect(
+            bus,
+            &name,
+            Duration::from_secs_f64(self.wait),
+            Duration::from_secs_f64(self.timeout),
+        )
+        .with_context(|| format!("connecting to environment {name}"))
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct FlatArgs {
+    #[command(flatten)]
+    pub remote: RemoteArgs,
+    #[arg(long, default_value_t = 100)]
+    pub episodes: u64,
+    /// Step cap per episode.
+    #[arg(long, default_value_t = 10_000)]
+    pub max_steps: u64,
+    #[arg(long, default_value_t = 4)]
+    pub order: u32,
+    #[arg(long, default_value_t = 0.001)]
+    pub alpha: f64,
+    #[arg(long, default_value_t = 0.0)]
+    pub lambda: f64,
+    #[arg(long, default_value_t = 0.01)]
+    pub epsilon: f64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Name under which episode statistics are published (metrics/{agent}/episodes).
+    #[arg(long, default_value = "flat")]
+    pub agent: String,
+}
+
+#[derive(Debug, Args)]
+pub struct RandomArgs {
+    #[command(flatten)]
+    pub remote: RemoteArgs,
+    #[arg(long, default_value_t = 5)]
+    pub episodes: u64,
+    /// Step cap per episode (in addition to the environment's own).
+    #[arg(long, default_value_t = 1000)]
+    pub max_steps: u64,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
 pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
     match cmd {
         AgentCommand::Random(a) => random(bus, a),
+        AgentCommand::Flat(a) => flat(bus, a),
     }
 }
 
 fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let env_name = Name::new("env", a.env.clone())?;
-    let mut env = RemoteEnv::connect(
-        &bus,
-        &env_name,
-        Duration::from_secs_f64(a.wait),
-        Duration::from_secs_f64(a.timeout),
-    )
-    .with_context(|| format!("connecting to environment {env_name}"))?;
+    let mut env = a.remote.connect(&bus)?;
     let ActionSpace::Discrete { names } = &env.spec().actions else {
         bail!("the random agent needs a discrete action space");
     };
@@ -89,6 +130,34 @@ fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
             steps,
             options_used: vec![],
         })?;
+    }
+    Ok(())
+}
+
+fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
+    let (bus, _presence) = bus_args.open_as("agent")?;
+    let mut env = a.remote.connect(&bus)?;
+    let config = FlatConfig {
+        order: a.order,
+        alpha: a.alpha,
+        lambda: a.lambda,
+        epsilon: a.epsilon,
+        max_steps: a.max_steps,
+        ..FlatConfig::pinball()
+    };
+    let mut learner = FlatLearner::new(env.spec(), config, a.seed)?;
+    let agent = Name::new("agent", a.agent.clone())?;
+    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
+    println!("episode  return      steps  steps/s");
+    for episode in 0..a.episodes {
+        let start = Instant::now();
+        let rec = learner.episode(&mut env, Some(a.seed.wrapping_add(episode)))?;
+        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        println!(
+            "{episode:>7}  {:>10.1}  {:>5}  {rate:>8.0}",
+            rec.ret, rec.steps
+        );
+        stats.put(&rec.to_stat(agent.as_str(), 0, episode))?;
     }
     Ok(())
 }

@@ -3,8 +3,12 @@
 mod agent;
 mod bench;
 mod bus_args;
+mod experiment;
+mod library;
 mod ps;
+mod report;
 mod sim;
+mod skills;
 mod up;
 
 use std::process::ExitCode;
@@ -39,6 +43,17 @@ pub enum Command {
     /// Benchmarks of the bus.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Run or inspect a skill library store (SQLite).
+    #[command(subcommand)]
+    Library(library::LibraryCommand),
+    /// Browse, query, export and import the skill library over the bus.
+    #[command(subcommand)]
+    Skills(skills::SkillsCommand),
+    /// Reproduce the seed's experiments in process (CSV + figures).
+    #[command(subcommand)]
+    Experiment(experiment::ExperimentCommand),
+    /// Render the learning curves of every experiment result in a folder (PNG and SVG).
+    Report(report::ReportArgs),
 }
 
 /// Runs the parsed command line.
@@ -46,8 +61,12 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
     match cli.command {
         Command::Sim(c) => sim::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
         Command::Agent(c) => agent::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Experiment(c) => experiment::run(c).map(|()| ExitCode::SUCCESS),
         Command::Ps(a) => ps::run(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Up(a) => up::run(&cli.bus, a),
         Command::Bench(c) => bench::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Library(c) => library::run(&cli.bus, c),
+        Command::Skills(c) => skills::run(&cli.bus, c),
+        Command::Report(a) => report::run(a),
     }
 }

@@ -40,6 +40,15 @@ pub struct PinballArgs {
     pub max_steps: Option<u64>,
 }
 
+impl From<RulesArg> for Rules {
+    fn from(r: RulesArg) -> Rules {
+        match r {
+            RulesArg::Java => Rules::Java,
+            RulesArg::Rlpy => Rules::Rlpy,
+        }
+    }
+}
+
 pub fn run(bus: &BusArgs, cmd: SimCommand) -> Result<()> {
     match cmd {
         SimCommand::Pinball(a) => pinball(bus, a),

@@ -2,6 +2,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod bad_messages;
+mod learners;
+mod library;
 mod mesh;
 mod presence;
 mod remote_env;

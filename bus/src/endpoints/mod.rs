@@ -10,7 +10,7 @@ mod subscribe;
 
 pub use publish::Publisher;
 pub use query::{Querier, Reply};
-pub use queryable::{Queryable, Request};
+pub use queryable::{Queryable, Request, Responder};
 pub use subscribe::{Subscriber, Update};
 
 use std::collections::HashSet;

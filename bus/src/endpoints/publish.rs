@@ -6,6 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use zenoh::Wait;
 use zenoh::bytes::Encoding;
 use zenoh::qos::CongestionControl;
+use zenoh::sample::Locality;
 
 use crate::msg::Message;
 use crate::session::Bus;
@@ -83,6 +84,22 @@ impl Bus {
             .put(key, bytes)
             .encoding(super::encoding_of::<T>())
             .congestion_control(CongestionControl::Block)
+            .wait()
+            .map_err(|e| BusError::Publish {
+                key: key.to_owned(),
+                reason: e.to_string(),
+            })
+    }
+
+    /// Like [`Bus::put`], but only for subscribers of other sessions (not this one's own), e.g.
+    /// a store passing a write on to its replicas without hearing it back.
+    pub fn put_remote<T: Message>(&self, key: &str, msg: &T) -> Result<(), BusError> {
+        let bytes = codec::encode(msg)?;
+        self.session
+            .put(key, bytes)
+            .encoding(super::encoding_of::<T>())
+            .congestion_control(CongestionControl::Block)
+            .allowed_destination(Locality::Remote)
             .wait()
             .map_err(|e| BusError::Publish {
                 key: key.to_owned(),

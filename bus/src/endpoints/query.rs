@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use zenoh::Wait;
 use zenoh::bytes::Encoding;
 use zenoh::handlers::FifoChannelHandler;
-use zenoh::query::{QueryTarget, Reply as ZReply};
+use zenoh::query::{ConsolidationMode, QueryTarget, Reply as ZReply};
 
 use super::{decode_payload, encoding_of};
 use crate::msg::Message;
@@ -51,6 +51,40 @@ impl Bus {
         timeout: Duration,
     ) -> Result<Vec<Reply<Resp>>, BusError> {
         let handler = self.request(selector, None, timeout, QueryTarget::All)?;
+        let expected = encoding_of::<Resp>();
+        let mut replies = Vec::new();
+        while let Ok(reply) = handler.recv() {
+            replies.push(decode_reply(reply, &expected));
+        }
+        Ok(replies)
+    }
+
+    /// Sends a query (with an optional body) to every matching queryable and returns every
+    /// reply received before `timeout`, without consolidation: replicas that answer on the same
+    /// key all arrive, for the caller to reconcile. Returns as soon as every queryable has
+    /// finished; an empty list when nothing answers.
+    pub fn gather<Req: Message, Resp: Message>(
+        &self,
+        selector: &str,
+        body: Option<&Req>,
+        timeout: Duration,
+    ) -> Result<Vec<Reply<Resp>>, BusError> {
+        let payload = match body {
+            Some(b) => Some((codec::encode(b)?, encoding_of::<Req>())),
+            None => None,
+        };
+        let handler = self
+            .session
+            .get(selector)
+            .target(QueryTarget::All)
+            .consolidation(ConsolidationMode::None)
+            .timeout(timeout)
+            .express(true);
+        let handler = match payload {
+            Some((bytes, enc)) => handler.payload(bytes).encoding(enc).wait(),
+            None => handler.wait(),
+        }
+        .map_err(|e| declare_error(selector, e))?;
         let expected = encoding_of::<Resp>();
         let mut replies = Vec::new();
         while let Ok(reply) = handler.recv() {

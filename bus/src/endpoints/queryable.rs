@@ -91,6 +91,32 @@ impl Bus {
         Resp: Message + 'static,
         F: Fn(Request<Req>) -> Result<Resp, String> + Send + Sync + 'static,
     {
+        self.serve_deferred(
+            key,
+            complete,
+            move |request, responder: Responder<Resp>| match handler(request) {
+                Ok(resp) => responder.reply(&resp),
+                Err(message) => responder.reply_err(&message),
+            },
+        )
+    }
+
+    /// Answers queries on `key` later: `handler` gets each decoded request with a [`Responder`]
+    /// it may keep (send to another thread) and reply through once the answer is ready, e.g.
+    /// after a database commit. The query stays open until the responder replies or is
+    /// dropped. A body that cannot be decoded as `Req` is answered with an error here and
+    /// counted; `complete` declares the queryable complete for its key space.
+    pub fn serve_deferred<Req, Resp, F>(
+        &self,
+        key: String,
+        complete: bool,
+        handler: F,
+    ) -> Result<Queryable<Req, Resp>, BusError>
+    where
+        Req: Message + Send + 'static,
+        Resp: Message + 'static,
+        F: Fn(Request<Req>, Responder<Resp>) + Send + Sync + 'static,
+    {
         let expected = encoding_of::<Req>();
         let reply_encoding = encoding_of::<Resp>();
         let bad = Arc::new(AtomicU64::new(0));
@@ -124,24 +150,13 @@ impl Bus {
                     parameters: query.parameters().as_str().to_owned(),
                     body,
                 };
-                let answer = handler(request)
-                    .and_then(|resp| codec::encode(&resp).map_err(|e| e.to_string()));
-                let sent = match answer {
-                    Ok(bytes) => match &own_key {
-                        Some(k) => query.reply(k.as_str(), bytes),
-                        None => query.reply(query.key_expr().clone(), bytes),
-                    }
-                    .encoding(reply_encoding.clone())
-                    .express(true)
-                    .wait(),
-                    Err(message) => {
-                        reply_error(&query, &message);
-                        Ok(())
-                    }
+                let responder = Responder {
+                    query,
+                    own_key: own_key.clone(),
+                    encoding: reply_encoding.clone(),
+                    _msg: PhantomData,
                 };
-                if let Err(e) = sent {
-                    tracing::warn!(key = %query.key_expr(), "cannot send reply: {e}");
-                }
+                handler(request, responder);
             })
             .wait()
             .map_err(|e| BusError::Declare {
@@ -157,6 +172,47 @@ impl Bus {
     }
 }
 
+/// The answering side of one query (see [`Bus::serve_deferred`]). Replying consumes it;
+/// dropping it unanswered finishes the query without a reply.
+#[derive(Debug)]
+pub struct Responder<Resp> {
+    query: zenoh::query::Query,
+    own_key: Option<String>,
+    encoding: Encoding,
+    _msg: PhantomData<fn(Resp)>,
+}
+
+impl<Resp: Message> Responder<Resp> {
+    /// Sends `resp` as the reply.
+    pub fn reply(self, resp: &Resp) {
+        let bytes = match codec::encode(resp) {
+            Ok(bytes) => bytes,
+            Err(e) => return self.reply_err(&e.to_string()),
+        };
+        let query = &self.query;
+        let sent = match &self.own_key {
+            Some(k) => query.reply(k.as_str(), bytes),
+            None => query.reply(query.key_expr().clone(), bytes),
+        }
+        .encoding(self.encoding.clone())
+        .express(true)
+        .wait();
+        if let Err(e) = sent {
+            tracing::warn!(key = %query.key_expr(), "cannot send reply: {e}");
+        }
+    }
+
+    /// Sends an error reply (`text/plain`) with `message`.
+    pub fn reply_err(self, message: &str) {
+        reply_error(&self.query, message);
+    }
+
+    /// The key expression the query was sent on.
+    pub fn key(&self) -> &str {
+        self.query.key_expr().as_str()
+    }
+}
+
 fn reply_error(query: &zenoh::query::Query, message: &str) {
     if let Err(e) = query
         .reply_err(message.to_owned())
@@ -164,5 +220,81 @@ fn reply_error(query: &zenoh::query::Query, message: &str) {
         .wait()
     {
         tracing::warn!(key = %query.key_expr(), "cannot send error reply: {e}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::time::Duration;
+
+    use crate::keys::Name;
+    use crate::session::{Bus, BusConfig};
+
+    fn pair(ns: &str) -> (Bus, Bus) {
+        let namespace = Name::new("namespace", ns).unwrap();
+        let a = Bus::open(&BusConfig {
+            namespace: namespace.clone(),
+            listen: vec!["tcp/127.0.0.1:0".into()],
+            ..BusConfig::default()
+        })
+        .unwrap();
+        let b = Bus::open(&BusConfig {
+            namespace,
+            connect: a.locators(),
+            listen: vec!["tcp/127.0.0.1:0".into()],
+            ..BusConfig::default()
+        })
+        .unwrap();
+        (a, b)
+    }
+
+    #[test]
+    fn deferred_replies_come_from_another_thread_and_gather_sees_every_replica() {
+        let (a, b) = pair(&format!("deferred-{}", std::process::id()));
+        let key = format!("skillbus/{}/demo/answer", a.keys().namespace());
+        let (tx, rx) = std::sync::mpsc::channel::<super::Responder<String>>();
+        let worker = std::thread::spawn(move || {
+            for responder in rx {
+                responder.reply(&"later".to_owned());
+            }
+        });
+        let _qa = a
+            .serve_deferred::<String, String, _>(key.clone(), true, move |_req, responder| {
+                let _ = tx.send(responder);
+            })
+            .unwrap();
+        let _qb = b
+            .serve_deferred::<String, String, _>(key.clone(), true, |req, responder| {
+                match req.body {
+                    Some(body) => responder.reply(&format!("now {body}")),
+                    None => responder.reply_err("no body"),
+                }
+            })
+            .unwrap();
+        // Both sessions see each other's queryables.
+        let deadline = std::time::Instant::now() + Duration::from_secs(10);
+        let mut got = Vec::new();
+        while std::time::Instant::now() < deadline {
+            got = a
+                .gather::<String, String>(&key, Some(&"x".to_owned()), Duration::from_secs(5))
+                .unwrap();
+            if got.len() == 2 {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let mut answers: Vec<_> = got.into_iter().map(|r| r.result.unwrap()).collect();
+        answers.sort();
+        assert_eq!(answers, ["later", "now x"]);
+        let errs = b
+            .gather::<String, String>(&key, None, Duration::from_secs(5))
+            .unwrap();
+        assert!(
+            errs.iter()
+                .any(|r| matches!(&r.result, Err(m) if m == "no body")),
+            "{errs:?}"
+        );
+        drop(_qa);
+        worker.join().unwrap();
     }
 }

@@ -5,6 +5,7 @@
 //! schema or version differs from the one the receiver expects.
 
 mod env;
+mod library;
 mod process;
 mod skill;
 mod stat;
@@ -12,6 +13,10 @@ mod stat;
 pub use env::{
     Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,
     TrajectoryError, Transition, VarSpec,
+};
+pub use library::{
+    ApplicableList, ApplicableSkill, EnvEntry, EnvList, LibraryStats, LogEntry, LogPage, PutAck,
+    SkillPage, SkillRecord,
 };
 pub use process::ProcessInfo;
 pub use skill::{
@@ -56,8 +61,17 @@ message! {
     LinearPolicy => "skillbus.LinearPolicy" / 1,
     Classifier => "skillbus.Classifier" / 1,
     SkillDef => "skillbus.SkillDef" / 1,
+    Termination => "skillbus.Termination" / 1,
     SkillTree => "skillbus.SkillTree" / 1,
     EpisodeStat => "skillbus.EpisodeStat" / 1,
     ProcessInfo => "skillbus.ProcessInfo" / 1,
     String => "skillbus.Text" / 1,
+    SkillRecord => "skillbus.SkillRecord" / 1,
+    SkillPage => "skillbus.SkillPage" / 1,
+    ApplicableList => "skillbus.ApplicableList" / 1,
+    PutAck => "skillbus.PutAck" / 1,
+    EnvEntry => "skillbus.EnvEntry" / 1,
+    EnvList => "skillbus.EnvList" / 1,
+    LogPage => "skillbus.LogPage" / 1,
+    LibraryStats => "skillbus.LibraryStats" / 1,
 }

@@ -1,6 +1,21 @@
-//! Initiation-set classifiers (seed §3.3.1). This module evaluates the wire form
-//! ([`skillbus_bus::msg::Classifier`]) on a state; learning them lives beside it.
+//! Initiation-set classifiers (seed §3.2.1, §3.3.1): evaluating the wire form
+//! ([`skillbus_bus::msg::Classifier`]) on a state, and learning one from labelled states —
+//! weighted logistic regression ([`LogisticClassifier`]) or a soft-margin linear SVM solved
+//! with clarabel ([`SvmClassifier`]) — behind [`InitiationClassifier`].
 
+mod data;
 mod eval;
+mod learner;
+mod logistic;
+mod svm;
+mod weighting;
 
+pub use data::LabelledSet;
 pub use eval::{ClassifierError, accepts, score};
+pub use learner::{ConvergenceTest, InitiationClassifier, mean_abs_change};
+pub use logistic::{LogisticClassifier, LogisticConfig, sigmoid};
+pub use svm::{SvmClassifier, SvmConfig};
+pub use weighting::ClassWeighting;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,54 @@
+//! Experiment harness: N independent runs × E episodes of one or more learners ("conditions"),
+//! in parallel, with reproducible seeds, a progress bar, per-episode CSVs and a summary CSV with
+//! 95 % confidence intervals.
+//!
+//! The harness knows nothing about environments: a learner is anything implementing [`Learner`]
+//! (or a closure given to [`Condition::from_fn`]) that, given a [`RunContext`] (run index, seed,
+//! episode count), runs its episodes and reports each one through a callback.
+//!
+//! ```no_run
+//! use skillbus_learn::harness::{self, Condition, EpisodeRecord, HarnessConfig, RunContext};
+//!
+//! let flat = Condition::from_fn("flat", |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+//!     for e in 0..ctx.episodes {
+//!         emit(EpisodeRecord::new(-(100.0 / (e as f64 + 1.0)), 100));
+//!     }
+//!     Ok::<(), std::io::Error>(())
+//! });
+//! let cfg = HarnessConfig::new(10, 100).base_seed(7);
+//! let result = harness::run_experiment(&[flat], &cfg)?;
+//! let written = result.write_csv("results/pinball")?;
+//! println!("{}", written.summary.display());
+//! # Ok::<(), harness::HarnessError>(())
+//! ```
+//!
+//! Files written by [`ExperimentResult::write_csv`] (formats in [`format`](mod@format)):
+//! `DIR/<condition>.csv` (one row per run and episode) and `DIR/summary.csv` (one row per
+//! condition and episode). [`read_summary`] and [`read_episodes`] read them back.
+//!
+//! Unlike the algorithm modules of this crate, the harness does file I/O and draws a progress
+//! bar: that is its job. It never touches the bus.
+
+mod error;
+pub mod format;
+mod learner;
+mod progress;
+mod read;
+mod run;
+mod seed;
+mod summary;
+mod tdist;
+mod write;
+
+pub use error::HarnessError;
+pub use format::EpisodeRow;
+pub use learner::{BoxError, Condition, EpisodeRecord, FnLearner, Learner, RunContext};
+pub use progress::Progress;
+pub use read::{is_summary_csv, read_episodes, read_summary};
+pub use run::{
+    ConditionResult, ExperimentResult, HarnessConfig, RunResult, Written, run_experiment,
+};
+pub use seed::{run_seed, splitmix64_mix};
+pub use summary::{Stats, SummaryRow, summarize};
+pub use tdist::{t_cdf, t_quantile};
+pub use write::{write_episodes, write_summary};

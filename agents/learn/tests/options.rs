@@ -1,0 +1,197 @@
+//! The option agent on a continuous corridor: gestation (off-policy learning only), admission
+//! with a caller-given initial value, option executions reported with their outcome, failed
+//! executions not learned from, SMDP updates of the task value, intra-option value updates.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
+use skillbus_learn::options::{
+    Choice, EndReason, EpisodeEnd, OptionAgent, OptionAgentConfig, OptionPolicy,
+    OptionPolicyConfig, SkillOption,
+};
+use skillbus_learn::{
+    AbstractionMap, Agent, FourierBasis, LogisticClassifier, LogisticConfig, TdConfig,
+};
+
+/// x ∈ [0, 1]; action 0: x −= 0.1, action 1: x += 0.1 (clamped); x ≥ 0.95 is the goal.
+fn env_step(x: f64, a: u32) -> (f64, f64, bool) {
+    let next = (x + if a == 1 { 0.1 } else { -0.1 }).clamp(0.0, 1.0);
+    (-1.0, next, next >= 0.95)
+}
+
+fn spec(order: u32) -> FourierSpec {
+    FourierSpec {
+        order,
+        kind: FourierKind::Full,
+    }
+}
+
+fn task_agent(seed: u64) -> Agent<FourierBasis> {
+    let basis = FourierBasis::new(spec(3), vec![(0.0, 1.0)]).unwrap();
+    Agent::new(basis, 2, TdConfig::sarsa(0.05, 1.0, 0.9, 0.1), seed).unwrap()
+}
+
+fn goal_option(max_steps: u32, seed: u64) -> SkillOption {
+    let abs = Abstraction {
+        name: "x".into(),
+        features: vec![StateFeature::Var(0)],
+        bounds: vec![(0.0, 1.0)],
+        actions: None,
+        fourier: spec(3),
+    };
+    let map = AbstractionMap::new(&abs, 1, 2).unwrap();
+    let cfg = OptionPolicyConfig {
+        alpha: 0.1,
+        gamma: 1.0,
+        epsilon: 0.0,
+    };
+    let policy = OptionPolicy::new(map, cfg, seed).unwrap();
+    let init = LogisticClassifier::new(vec![(0.0, 1.0)], LogisticConfig::default()).unwrap();
+    SkillOption::new(
+        "to-goal",
+        policy,
+        Box::new(init),
+        Box::new(EpisodeEnd),
+        10.0,
+        max_steps,
+    )
+    .unwrap()
+}
+
+/// Runs one episode from `x0`; returns (steps, option executions ended).
+fn episode(agent: &mut OptionAgent, x0: f64) -> (usize, Vec<skillbus_learn::options::OptionEnd>) {
+    let mut x = x0;
+    let mut d = agent.begin(&[x]).unwrap();
+    let mut ends = Vec::new();
+    for t in 1..=400 {
+        let (r, next, done) = env_step(x, d.action);
+        let o = agent.observe(r, &[next], done).unwrap();
+        ends.extend(o.ended);
+        match o.next {
+            None => return (t, ends),
+            Some(n) => {
+                d = n;
+                x = next;
+            }
+        }
+    }
+    (400, ends)
+}
+
+#[test]
+fn gestation_admission_and_successful_executions() {
+    let mut agent = OptionAgent::new(task_agent(1), OptionAgentConfig::default());
+    let slot = agent.add_option(goal_option(50, 2));
+    // Gestation: the option learns off-policy but is never chosen.
+    for e in 0..30 {
+        let (_, ends) = episode(&mut agent, 0.1 * f64::from(e % 9));
+        assert!(ends.is_empty());
+    }
+    assert_eq!(agent.task().actions(), 2);
+    let mut p = agent.option_mut(slot).unwrap().policy_mut().clone();
+    for i in 0..9 {
+        let x = 0.1 * f64::from(i);
+        assert_eq!(p.greedy(&[x]).unwrap(), 1, "learned to go right at {x}");
+    }
+
+    // Admission with the caller's initial value: Q(s, o) equals it everywhere.
+    let a = agent.admit(slot, 5.0).unwrap();
+    assert_eq!(a, 2);
+    assert_eq!(agent.action_of(slot).unwrap(), Some(2));
+    for x in [0.0, 0.33, 0.9] {
+        assert!((agent.task_values(&[x]).unwrap()[2] - 5.0).abs() < 1e-12);
+    }
+    assert!(agent.admit(slot, 1.0).is_err());
+
+    // The optimistic value makes the agent try the option; it reaches the goal.
+    let mut successes = 0;
+    for _ in 0..20 {
+        let (steps, ends) = episode(&mut agent, 0.0);
+        for end in &ends {
+            assert_eq!(end.slot, slot);
+            if end.succeeded() {
+                successes += 1;
+                assert_eq!(end.reason, EndReason::Triggered);
+                assert!(end.states.len() <= steps);
+            }
+        }
+    }
+    assert!(successes > 0);
+    // SMDP updates moved Q(s, o) from its initial value toward the option's return.
+    let q = agent.task_values(&[0.0]).unwrap();
+    assert!((q[2] - 5.0).abs() > 1e-3, "{q:?}");
+}
+
+#[test]
+fn failed_executions_are_reported_and_not_learned_from() {
+    let mut agent = OptionAgent::new(task_agent(3), OptionAgentConfig::default());
+    let slot = agent.add_option(goal_option(2, 4));
+    agent.admit(slot, 1e6).unwrap();
+    let before = agent.option(slot).unwrap().policy().q().clone();
+    let d = agent.begin(&[0.0]).unwrap();
+    assert_eq!(d.choice, Choice::Option(slot));
+    let (r, x1, done) = env_step(0.0, d.action);
+    let o = agent.observe(r, &[x1], done).unwrap();
+    assert!(o.ended.is_none());
+    assert_eq!(o.next.unwrap().choice, Choice::Option(slot));
+    let (r, x2, done) = env_step(x1, o.next.unwrap().action);
+    let o = agent.observe(r, &[x2], done).unwrap();
+    let end = o.ended.expect("s_max = 2 reached");
+    assert_eq!(end.reason, EndReason::TimedOut);
+    assert_eq!(end.steps(), 2);
+    assert_eq!(end.start_state(), &[0.0]);
+    assert!((end.reward - -2.0).abs() < 1e-12);
+    // The failed run's transitions were dropped.
+    assert_eq!(agent.option(slot).unwrap().policy().q(), &before);
+}
+
+#[test]
+fn initiation_sets_mask_the_options() {
+    let mut agent = OptionAgent::new(task_agent(5), OptionAgentConfig::default());
+    let slot = agent.add_option(goal_option(50, 6));
+    agent.admit(slot, 1e6).unwrap();
+    // Teach the initiation set that x < 0.5 is outside it.
+    let init = agent.option_mut(slot).unwrap().initiation_mut();
+    let examples: Vec<(Vec<f64>, bool)> = (0..20)
+        .map(|i| {
+            let x = f64::from(i) / 19.0;
+            (vec![x], x >= 0.5)
+        })
+        .collect();
+    init.add_examples(&examples).unwrap();
+    assert!(!init.predict(&[0.1]).unwrap());
+    assert!(init.predict(&[0.9]).unwrap());
+    // Despite its huge value the option is unavailable at 0.1, available at 0.9.
+    assert!(matches!(
+        agent.begin(&[0.1]).unwrap().choice,
+        Choice::Primitive(_)
+    ));
+    assert_eq!(agent.begin(&[0.9]).unwrap().choice, Choice::Option(slot));
+}
+
+#[test]
+fn intra_option_value_updates_move_consistent_options() {
+    // The option is admitted far below its worth and the task policy is greedy, so it is never
+    // executed: only intra-option updates (from primitive "right" steps its policy agrees
+    // with) can move Q(s, o).
+    let mut moved = Vec::new();
+    for intra in [false, true] {
+        let cfg = OptionAgentConfig {
+            intra_option_values: intra,
+            ..OptionAgentConfig::default()
+        };
+        let mut agent = OptionAgent::new(task_agent(7), cfg);
+        let slot = agent.add_option(goal_option(50, 8));
+        for _ in 0..30 {
+            episode(&mut agent, 0.0);
+        }
+        agent.admit(slot, -100.0).unwrap();
+        agent.task_mut().control_mut().set_epsilon(0.0).unwrap();
+        for _ in 0..5 {
+            let (_, ends) = episode(&mut agent, 0.0);
+            assert!(ends.is_empty(), "never executed");
+        }
+        moved.push(agent.task_values(&[0.5]).unwrap()[2]);
+    }
+    assert!((moved[0] + 100.0).abs() < 1e-9, "{moved:?}");
+    assert!(moved[1] > -90.0, "{moved:?}");
+}

@@ -1,0 +1,13 @@
+//! The library on the bus: the store process's endpoints, its writer, replica catch-up, and the
+//! client every other process uses. The only module of this crate that touches the bus.
+
+mod catchup;
+mod client;
+mod counters;
+mod endpoints;
+mod server;
+mod writer;
+
+pub use catchup::CatchUp;
+pub use client::{ClientError, LibraryClient};
+pub use server::{LibraryService, ServiceConfig, ServiceError};

@@ -1,0 +1,117 @@
+//! Learners as processes: `skillbus agent flat` against a simulator process publishes its
+//! episodes on the bus, and `skillbus experiment pinball-flat` writes CSVs and figures.
+
+use std::sync::mpsc;
+use std::time::Duration;
+
+use skillbus_bus::Name;
+use skillbus_bus::endpoints::Update;
+use skillbus_bus::msg::EpisodeStat;
+
+use crate::support::{Hub, Proc, WAIT};
+
+#[test]
+fn flat_agent_learns_over_the_bus_and_publishes_episodes() {
+    let hub = Hub::new("flat-agent");
+    let (tx, stats) = mpsc::channel();
+    let agent = Name::new("agent", "flat-test").unwrap();
+    let _sub = hub
+        .bus
+        .subscribe::<EpisodeStat, _>(hub.bus.keys().episodes(&agent), move |u| {
+            if let Update::Put { value, .. } = u {
+                let _ = tx.send(value);
+            }
+        })
+        .unwrap();
+    let mut sim = hub.spawn(
+        "sim",
+        &["sim", "pinball", "--config", "simple", "--name", "pb"],
+    );
+    sim.wait_for_line("serving Pinball", WAIT);
+    let mut flat = hub.spawn(
+        "flat",
+        &[
+            "agent",
+            "flat",
+            "--env",
+            "pb",
+            "--episodes",
+            "3",
+            "--max-steps",
+            "200",
+            "--agent",
+            "flat-test",
+        ],
+    );
+    assert!(
+        flat.wait_exit(Duration::from_secs(60)).success(),
+        "{}",
+        flat.seen.join("\n")
+    );
+    let got: Vec<EpisodeStat> = (0..3).map(|_| stats.recv_timeout(WAIT).unwrap()).collect();
+    assert_eq!(got.iter().map(|s| s.episode).collect::<Vec<_>>(), [0, 1, 2]);
+    assert!(
+        got.iter()
+            .all(|s| s.agent == "flat-test" && s.steps > 0 && s.steps <= 200)
+    );
+}
+
+#[test]
+fn pinball_flat_experiment_writes_csv_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("flat");
+    let args: Vec<String> = [
+        "experiment",
+        "pinball-flat",
+        "--runs",
+        "2",
+        "--episodes",
+        "3",
+        "--max-steps",
+        "300",
+        "--quiet",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect();
+    let mut p = Proc::spawn("experiment", &args, &[]);
+    assert!(
+        p.wait_exit(Duration::from_secs(120)).success(),
+        "{}",
+        p.seen.join("\n")
+    );
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 3, "{summary}");
+    assert!(summary.starts_with("condition,episode,n,mean,sd,ci95"));
+    let episodes = std::fs::read_to_string(out.join("flat.csv")).unwrap();
+    assert_eq!(episodes.lines().count(), 1 + 2 * 3);
+    for fig in ["learning-curves.png", "learning-curves.svg"] {
+        assert!(out.join(fig).metadata().unwrap().len() > 1000, "{fig}");
+    }
+    assert!(
+        p.seen
+            .iter()
+            .any(|l| l.contains("mean return, episodes 1-3")),
+        "{:?}",
+        p.seen
+    );
+
+    // Reproducing one run alone gives that run's rows exactly.
+    let mut args1 = args.clone();
+    args1.extend(["--run".into(), "1".into()]);
+    let mut p1 = Proc::spawn("experiment-run1", &args1, &[]);
+    assert!(
+        p1.wait_exit(Duration::from_secs(120)).success(),
+        "{}",
+        p1.seen.join("\n")
+    );
+    let alone = std::fs::read_to_string(out.join("run-1").join("flat.csv")).unwrap();
+    let from_all: Vec<&str> = episodes
+        .lines()
+        .filter(|l| l.starts_with("flat,1,"))
+        .collect();
+    let from_alone: Vec<&str> = alone.lines().skip(1).collect();
+    assert_eq!(from_alone, from_all);
+}
