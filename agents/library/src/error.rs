@@ -39,6 +39,8 @@ pub enum LibraryError {
         what: &'static str,
         reason: String,
     },
+    #[error("cannot encode a skill for storage: {0}")]
+    Encode(String),
     #[error("{0}")]
     Json(#[from] serde_json::Error),
 }

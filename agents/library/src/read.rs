@@ -182,12 +182,11 @@ impl Reader {
         env: &str,
         q: &ApplicableQuery,
     ) -> Result<ApplicableList, LibraryError> {
-        let spec = self.env(env)?.ok_or_else(|| LibraryError::NotFound {
-            id: format!("env {env}"),
-            version: None,
-        })?;
-        let vars = spec.spec.variables.len();
-        if q.state.len() != vars {
+        // An env the store has never seen has no skills: nothing applies.
+        let vars = self.env(env)?.map(|e| e.spec.variables.len());
+        if let Some(vars) = vars
+            && q.state.len() != vars
+        {
             return Err(LibraryError::Rejected(crate::Rejection::ClassifierInputs {
                 what: "the queried state",
                 got: q.state.len(),

@@ -130,8 +130,5 @@ pub fn insert_version(
 }
 
 fn encode_err(e: codec::CodecError) -> LibraryError {
-    LibraryError::NotALibrary {
-        path: Default::default(),
-        reason: format!("cannot encode a skill: {e}"),
-    }
+    LibraryError::Encode(e.to_string())
 }

@@ -212,7 +212,8 @@ fn applicable_is_best_first_and_checks_the_state() {
         err.contains("1 inputs") && err.contains("4 state variables"),
         "{err}"
     );
-    assert!(r.applicable("nowhere", &short).is_err());
+    let none = r.applicable("nowhere", &short).unwrap();
+    assert_eq!((none.candidates, none.skills.len()), (0, 0));
 }
 
 #[test]

@@ -69,3 +69,24 @@ impl Counters {
             .collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn refusals_are_counted_by_kind_with_the_bus_undecodables() {
+        let c = Counters::default();
+        c.reject("a", &Rejection::UnknownEnv("x".into()));
+        c.reject("a", &Rejection::UnknownEnv("x".into()));
+        c.reject("b", &Rejection::Undecodable("bad".into()));
+        c.duplicate();
+        let counts = c.rejected(3);
+        let n = |k: &str| counts.iter().find(|(x, _)| x == k).map(|(_, n)| *n);
+        assert_eq!(n("unknown_env"), Some(2));
+        assert_eq!(n("undecodable"), Some(4));
+        assert_eq!(n("non_finite"), Some(0));
+        assert_eq!(counts.len(), Rejection::KINDS.len());
+        assert_eq!(c.duplicates(), 1);
+    }
+}
