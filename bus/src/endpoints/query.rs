@@ -244,3 +244,84 @@ impl Bus {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use crate::BusError;
+    use crate::keys::Name;
+    use crate::session::{Bus, BusConfig};
+
+    #[test]
+    fn timeout_no_responder_and_remote_errors_are_told_apart() {
+        let ns = Name::new("namespace", format!("query-errors-{}", std::process::id())).unwrap();
+        let server = Bus::open(&BusConfig {
+            namespace: ns.clone(),
+            listen: vec!["tcp/127.0.0.1:0".into()],
+            ..BusConfig::default()
+        })
+        .unwrap();
+        let client = Bus::open(&BusConfig {
+            namespace: ns,
+            connect: server.locators(),
+            listen: vec!["tcp/127.0.0.1:0".into()],
+            ..BusConfig::default()
+        })
+        .unwrap();
+        let base = format!("skillbus/{}/test", server.keys().namespace());
+        let _slow = server
+            .serve(
+                format!("{base}/slow"),
+                |_req: crate::endpoints::Request<String>| {
+                    std::thread::sleep(Duration::from_millis(800));
+                    Ok("late".to_owned())
+                },
+            )
+            .unwrap();
+        let _failing = server
+            .serve(
+                format!("{base}/failing"),
+                |_req: crate::endpoints::Request<String>| {
+                    Err::<String, _>("the answer is not known".to_owned())
+                },
+            )
+            .unwrap();
+        // Wait until the client sees the queryables (a remote error proves it).
+        let deadline = Instant::now() + Duration::from_secs(10);
+        let remote = loop {
+            match client.get::<String>(&format!("{base}/failing"), Duration::from_secs(2)) {
+                Err(e @ BusError::Remote { .. }) => break e,
+                _ if Instant::now() > deadline => panic!("queryable never became visible"),
+                _ => std::thread::sleep(Duration::from_millis(20)),
+            }
+        };
+        assert!(
+            remote.to_string().contains("the answer is not known"),
+            "{remote}"
+        );
+
+        let start = Instant::now();
+        let err = client
+            .get::<String>(&format!("{base}/slow"), Duration::from_millis(200))
+            .unwrap_err();
+        assert!(matches!(err, BusError::Timeout { .. }), "{err}");
+        assert!(
+            start.elapsed() < Duration::from_millis(700),
+            "{:?}",
+            start.elapsed()
+        );
+
+        let start = Instant::now();
+        let err = client
+            .get::<String>(&format!("{base}/nobody"), Duration::from_secs(3))
+            .unwrap_err();
+        assert!(matches!(err, BusError::NoResponder { .. }), "{err}");
+        assert!(
+            start.elapsed() < Duration::from_secs(1),
+            "{:?}",
+            start.elapsed()
+        );
+        assert!(err.to_string().contains("test/nobody"), "{err}");
+    }
+}
