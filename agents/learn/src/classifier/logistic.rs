@@ -11,7 +11,8 @@
 use skillbus_bus::msg::{Classifier, ClassifierKind};
 
 use super::data::LabelledSet;
-use super::learner::{InitiationClassifier, mean_abs_change};
+use super::learner::InitiationClassifier;
+use super::linear::LinearSet;
 use super::weighting::ClassWeighting;
 use crate::error::LearnError;
 use crate::kernels::{axpy, dot};
@@ -58,10 +59,7 @@ pub fn sigmoid(z: f64) -> f64 {
 #[derive(Debug, Clone)]
 pub struct LogisticClassifier {
     cfg: LogisticConfig,
-    data: LabelledSet,
-    w: Vec<f64>,
-    reference: Vec<f64>,
-    buf: Vec<f64>,
+    set: LinearSet,
 }
 
 impl LogisticClassifier {
@@ -81,13 +79,9 @@ impl LogisticClassifier {
             });
         }
         let data = LabelledSet::new(bounds, cfg.degree)?;
-        let f = data.poly().len();
         Ok(LogisticClassifier {
             cfg,
-            data,
-            w: vec![0.0; f],
-            reference: Vec::new(),
-            buf: vec![0.0; f],
+            set: LinearSet::new(data),
         })
     }
 
@@ -96,20 +90,20 @@ impl LogisticClassifier {
     }
 
     pub fn data(&self) -> &LabelledSet {
-        &self.data
+        &self.set.data
     }
 
     /// Runs `n` sweeps over the data.
     pub fn sweep(&mut self, n: u32) {
-        let (fp, fn_) = self.data.fractions();
+        let (fp, fn_) = self.set.data.fractions();
         let (cp, cn) = self.cfg.weighting.weights(fp, fn_);
         let eta = self.cfg.learning_rate;
         for _ in 0..n {
-            for i in 0..self.data.len() {
-                let (phi, y) = self.data.example(i);
-                let p = sigmoid(dot(&self.w, phi));
+            for i in 0..self.set.data.len() {
+                let (phi, y) = self.set.data.example(i);
+                let p = sigmoid(dot(&self.set.w, phi));
                 let (target, c) = if y { (1.0, cp) } else { (0.0, cn) };
-                axpy(eta * c * (target - p), phi, &mut self.w);
+                axpy(eta * c * (target - p), phi, &mut self.set.w);
             }
         }
     }
@@ -118,7 +112,7 @@ impl LogisticClassifier {
 impl InitiationClassifier for LogisticClassifier {
     /// Adds the point, then k sweeps over all the data (the seed's rule).
     fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
-        self.data.push(state, positive)?;
+        self.set.data.push(state, positive)?;
         self.sweep(self.cfg.sweeps_per_point);
         Ok(())
     }
@@ -129,7 +123,7 @@ impl InitiationClassifier for LogisticClassifier {
     fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError> {
         let mut result = Ok(());
         for (s, y) in examples {
-            if let Err(e) = self.data.push(s, *y) {
+            if let Err(e) = self.set.data.push(s, *y) {
                 result = Err(e);
                 break;
             }
@@ -139,37 +133,24 @@ impl InitiationClassifier for LogisticClassifier {
     }
 
     fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
-        if self.score(state)? < 0.0 {
-            return Ok(false);
-        }
-        Ok(match (self.data.is_empty(), self.cfg.max_distance) {
-            (false, Some(d)) => self.data.near_positive(state, d),
-            _ => true,
-        })
+        self.set.predict(state, self.cfg.max_distance)
     }
 
     fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
-        self.data.check(state)?;
-        if self.data.is_empty() {
-            return Ok(f64::INFINITY);
-        }
-        self.data.featurize_into(state, &mut self.buf);
-        Ok(dot(&self.w, &self.buf))
+        self.set.score(state)
     }
 
     fn examples(&self) -> usize {
-        self.data.len()
+        self.set.data.len()
     }
 
     fn weights(&self) -> &[f64] {
-        if self.data.is_empty() { &[] } else { &self.w }
+        self.set.weights()
     }
 
     fn to_msg(&self) -> Classifier {
-        export(
+        self.set.to_msg(
             ClassifierKind::Logistic,
-            &self.data,
-            self.weights(),
             self.cfg.degree,
             self.cfg.max_distance,
         )
@@ -180,35 +161,10 @@ impl InitiationClassifier for LogisticClassifier {
     }
 
     fn mark(&mut self) {
-        self.reference = self.weights().to_vec();
+        self.set.mark();
     }
 
     fn weight_change(&self) -> f64 {
-        mean_abs_change(self.weights(), &self.reference)
-    }
-}
-
-/// The wire form shared by both classifiers.
-pub(super) fn export(
-    kind: ClassifierKind,
-    data: &LabelledSet,
-    weights: &[f64],
-    degree: u32,
-    max_distance: Option<f64>,
-) -> Classifier {
-    if data.is_empty() {
-        return Classifier::always(data.bounds().to_vec());
-    }
-    Classifier {
-        kind,
-        degree,
-        bounds: data.bounds().to_vec(),
-        weights: weights.to_vec(),
-        max_distance,
-        positives: if max_distance.is_some() {
-            data.positives().to_vec()
-        } else {
-            Vec::new()
-        },
+        self.set.weight_change()
     }
 }

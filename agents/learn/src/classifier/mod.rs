@@ -6,6 +6,7 @@
 mod data;
 mod eval;
 mod learner;
+mod linear;
 mod logistic;
 mod svm;
 mod weighting;

@@ -20,11 +20,10 @@ use clarabel::solver::{
 use skillbus_bus::msg::{Classifier, ClassifierKind};
 
 use super::data::LabelledSet;
-use super::learner::{InitiationClassifier, mean_abs_change};
-use super::logistic::export;
+use super::learner::InitiationClassifier;
+use super::linear::LinearSet;
 use super::weighting::ClassWeighting;
 use crate::error::LearnError;
-use crate::kernels::dot;
 
 /// Parameters of the SVM classifier.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -53,10 +52,7 @@ impl Default for SvmConfig {
 #[derive(Debug, Clone)]
 pub struct SvmClassifier {
     cfg: SvmConfig,
-    data: LabelledSet,
-    w: Vec<f64>,
-    reference: Vec<f64>,
-    buf: Vec<f64>,
+    set: LinearSet,
 }
 
 impl SvmClassifier {
@@ -73,18 +69,14 @@ impl SvmClassifier {
             });
         }
         let data = LabelledSet::new(bounds, cfg.degree)?;
-        let f = data.poly().len();
         Ok(SvmClassifier {
             cfg,
-            data,
-            w: vec![0.0; f],
-            reference: Vec::new(),
-            buf: vec![0.0; f],
+            set: LinearSet::new(data),
         })
     }
 
     pub fn data(&self) -> &LabelledSet {
-        &self.data
+        &self.set.data
     }
 
     /// Solves the QP on all data.
@@ -92,13 +84,13 @@ impl SvmClassifier {
     /// # Errors
     /// The solver did not reach a (possibly reduced-accuracy) solution.
     pub fn fit(&mut self) -> Result<(), LearnError> {
-        let n = self.data.len();
+        let n = self.set.data.len();
         if n == 0 {
             return Ok(());
         }
-        let d = self.data.poly().len();
+        let d = self.set.data.poly().len();
         let vars = d + 1 + n;
-        let (fp, fneg) = self.data.fractions();
+        let (fp, fneg) = self.set.data.fractions();
         let (cp, cn) = self.cfg.weighting.weights(fp, fneg);
 
         // P = diag(1 on w, 0 on b and ξ), upper triangular CSC.
@@ -114,7 +106,7 @@ impl SvmClassifier {
         let p = CscMatrix::new(vars, vars, p_colptr, p_rows, vec![1.0; d]);
         let mut q = vec![0.0; vars];
         for i in 0..n {
-            q[d + 1 + i] = self.cfg.c * if self.data.example(i).1 { cp } else { cn };
+            q[d + 1 + i] = self.cfg.c * if self.set.data.example(i).1 { cp } else { cn };
         }
 
         // Rows 0..n: −y_i φ_i·w − y_i b − ξ_i + s = −1; rows n..2n: −ξ_i + s = 0; s ≥ 0.
@@ -125,7 +117,7 @@ impl SvmClassifier {
         let sign = |y: bool| if y { 1.0 } else { -1.0 };
         for j in 0..d {
             for i in 0..n {
-                let (phi, y) = self.data.example(i);
+                let (phi, y) = self.set.data.example(i);
                 if phi[j] != 0.0 {
                     rows.push(i);
                     vals.push(-sign(y) * phi[j]);
@@ -135,7 +127,7 @@ impl SvmClassifier {
         }
         for i in 0..n {
             rows.push(i);
-            vals.push(-sign(self.data.example(i).1));
+            vals.push(-sign(self.set.data.example(i).1));
         }
         colptr.push(rows.len());
         for i in 0..n {
@@ -168,8 +160,8 @@ impl SvmClassifier {
                 });
             }
         }
-        self.w.copy_from_slice(&sol.x[..d]);
-        self.w[0] += sol.x[d];
+        self.set.w.copy_from_slice(&sol.x[..d]);
+        self.set.w[0] += sol.x[d];
         Ok(())
     }
 }
@@ -177,14 +169,14 @@ impl SvmClassifier {
 impl InitiationClassifier for SvmClassifier {
     /// Adds the point and re-solves the QP.
     fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
-        self.data.push(state, positive)?;
+        self.set.data.push(state, positive)?;
         self.fit()
     }
 
     /// Adds every point and re-solves once (the same result as adding them one by one).
     fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError> {
         for (s, y) in examples {
-            if let Err(e) = self.data.push(s, *y) {
+            if let Err(e) = self.set.data.push(s, *y) {
                 self.fit()?;
                 return Err(e);
             }
@@ -193,40 +185,24 @@ impl InitiationClassifier for SvmClassifier {
     }
 
     fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
-        if self.score(state)? < 0.0 {
-            return Ok(false);
-        }
-        Ok(match (self.data.is_empty(), self.cfg.max_distance) {
-            (false, Some(d)) => self.data.near_positive(state, d),
-            _ => true,
-        })
+        self.set.predict(state, self.cfg.max_distance)
     }
 
     fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
-        self.data.check(state)?;
-        if self.data.is_empty() {
-            return Ok(f64::INFINITY);
-        }
-        self.data.featurize_into(state, &mut self.buf);
-        Ok(dot(&self.w, &self.buf))
+        self.set.score(state)
     }
 
     fn examples(&self) -> usize {
-        self.data.len()
+        self.set.data.len()
     }
 
     fn weights(&self) -> &[f64] {
-        if self.data.is_empty() { &[] } else { &self.w }
+        self.set.weights()
     }
 
     fn to_msg(&self) -> Classifier {
-        export(
-            ClassifierKind::Svm,
-            &self.data,
-            self.weights(),
-            self.cfg.degree,
-            self.cfg.max_distance,
-        )
+        self.set
+            .to_msg(ClassifierKind::Svm, self.cfg.degree, self.cfg.max_distance)
     }
 
     fn set_max_distance(&mut self, d: Option<f64>) {
@@ -234,10 +210,10 @@ impl InitiationClassifier for SvmClassifier {
     }
 
     fn mark(&mut self) {
-        self.reference = self.weights().to_vec();
+        self.set.mark();
     }
 
     fn weight_change(&self) -> f64 {
-        mean_abs_change(self.weights(), &self.reference)
+        self.set.weight_change()
     }
 }
