@@ -54,22 +54,47 @@ pub struct FlatArgs {
     pub remote: RemoteArgs,
     #[arg(long, default_value_t = 100)]
     pub episodes: u64,
-    /// Step cap per episode.
-    #[arg(long, default_value_t = 10_000)]
-    pub max_steps: u64,
-    #[arg(long, default_value_t = 4)]
-    pub order: u32,
-    #[arg(long, default_value_t = 0.001)]
-    pub alpha: f64,
-    #[arg(long, default_value_t = 0.0)]
-    pub lambda: f64,
-    #[arg(long, default_value_t = 0.01)]
-    pub epsilon: f64,
+    #[command(flatten)]
+    pub learner: FlatLearnerArgs,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Name under which episode statistics are published (metrics/{agent}/episodes).
     #[arg(long, default_value = "flat")]
     pub agent: String,
+}
+
+/// The flat learner's parameters; the defaults are the seed's for the first Pinball instance.
+#[derive(Debug, Clone, Args)]
+pub struct FlatLearnerArgs {
+    /// Step cap per episode.
+    #[arg(long, default_value_t = 10_000)]
+    pub max_steps: u64,
+    /// Order of the full Fourier basis.
+    #[arg(long, default_value_t = 4)]
+    pub order: u32,
+    #[arg(long, default_value_t = 0.001)]
+    pub alpha: f64,
+    /// Trace decay (the seed names none for Pinball: 0 is its literal reading).
+    #[arg(long, default_value_t = 0.0)]
+    pub lambda: f64,
+    #[arg(long, default_value_t = 0.01)]
+    pub epsilon: f64,
+    #[arg(long, default_value_t = 1.0)]
+    pub gamma: f64,
+}
+
+impl FlatLearnerArgs {
+    pub fn config(&self) -> FlatConfig {
+        FlatConfig {
+            order: self.order,
+            alpha: self.alpha,
+            gamma: self.gamma,
+            lambda: self.lambda,
+            epsilon: self.epsilon,
+            max_steps: self.max_steps,
+            ..FlatConfig::pinball()
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -137,15 +162,7 @@ fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
 fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
     let mut env = a.remote.connect(&bus)?;
-    let config = FlatConfig {
-        order: a.order,
-        alpha: a.alpha,
-        lambda: a.lambda,
-        epsilon: a.epsilon,
-        max_steps: a.max_steps,
-        ..FlatConfig::pinball()
-    };
-    let mut learner = FlatLearner::new(env.spec(), config, a.seed)?;
+    let mut learner = FlatLearner::new(env.spec(), a.learner.config(), a.seed)?;
     let agent = Name::new("agent", a.agent.clone())?;
     let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
     println!("episode  return      steps  steps/s");

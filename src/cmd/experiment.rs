@@ -6,12 +6,13 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
+use skillbus_learn::FlatLearner;
 use skillbus_learn::harness::{
     Condition, ConditionResult, EpisodeRecord, HarnessConfig, Progress, RunContext, run_experiment,
 };
-use skillbus_learn::{FlatConfig, FlatLearner};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 
+use super::agent::FlatLearnerArgs;
 use super::sim::RulesArg;
 
 #[derive(Debug, Subcommand)]
@@ -76,20 +77,8 @@ pub struct PinballFlatArgs {
     pub config: String,
     #[arg(long, value_enum, default_value = "java")]
     pub rules: RulesArg,
-    /// Order of the full Fourier basis.
-    #[arg(long, default_value_t = 4)]
-    pub order: u32,
-    #[arg(long, default_value_t = 0.001)]
-    pub alpha: f64,
-    #[arg(long, default_value_t = 0.0)]
-    pub lambda: f64,
-    #[arg(long, default_value_t = 0.01)]
-    pub epsilon: f64,
-    #[arg(long, default_value_t = 1.0)]
-    pub gamma: f64,
-    /// Step cap per episode.
-    #[arg(long, default_value_t = 10_000)]
-    pub max_steps: u64,
+    #[command(flatten)]
+    pub learner: FlatLearnerArgs,
 }
 
 pub fn run(cmd: ExperimentCommand) -> Result<()> {
@@ -101,15 +90,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
 fn pinball_flat(a: PinballFlatArgs) -> Result<()> {
     let table = PinballConfig::resolve(&a.config)
         .with_context(|| format!("loading Pinball configuration {}", a.config))?;
-    let flat = FlatConfig {
-        order: a.order,
-        alpha: a.alpha,
-        gamma: a.gamma,
-        lambda: a.lambda,
-        epsilon: a.epsilon,
-        max_steps: a.max_steps,
-        ..FlatConfig::pinball()
-    };
+    let flat = a.learner.config();
     let rules = a.rules.into();
     let condition = Condition::from_fn(
         "flat",
