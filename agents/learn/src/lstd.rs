@@ -156,6 +156,34 @@ impl Lstd {
     }
 }
 
+/// `A + ηI` after checking η and the sizes (`names` name A's rows and columns in errors).
+fn regularised(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    eta: f64,
+    (rows, cols): (&'static str, &'static str),
+) -> Result<DMatrix<f64>, LstdError> {
+    if !(eta.is_finite() && eta >= 0.0) {
+        return Err(LstdError::Eta(eta));
+    }
+    let k = b.len();
+    check_len(rows, a.nrows(), k)?;
+    check_len(cols, a.ncols(), k)?;
+    let mut m = a.clone();
+    for i in 0..k {
+        m[(i, i)] += eta;
+    }
+    Ok(m)
+}
+
+fn singular(eta: f64, features: usize) -> LstdError {
+    LstdError::Singular {
+        eta,
+        features,
+        samples: 0,
+    }
+}
+
 /// w solving (A + ηI) w = b (square A) by LU with partial pivoting.
 ///
 /// # Errors
@@ -165,26 +193,12 @@ pub fn solve_regularised(
     b: &DVector<f64>,
     eta: f64,
 ) -> Result<Vec<f64>, LstdError> {
-    if !(eta.is_finite() && eta >= 0.0) {
-        return Err(LstdError::Eta(eta));
-    }
-    let k = b.len();
-    check_len("LSTD matrix rows", a.nrows(), k)?;
-    check_len("LSTD matrix columns", a.ncols(), k)?;
-    let singular = LstdError::Singular {
-        eta,
-        features: k,
-        samples: 0,
-    };
-    let mut m = a.clone();
-    for i in 0..k {
-        m[(i, i)] += eta;
-    }
-    let w = m.lu().solve(b).ok_or_else(|| singular.clone())?;
+    let m = regularised(a, b, eta, ("LSTD matrix rows", "LSTD matrix columns"))?;
+    let w = m.lu().solve(b).ok_or_else(|| singular(eta, b.len()))?;
     if w.iter().all(|x| x.is_finite()) {
         Ok(w.iter().copied().collect())
     } else {
-        Err(singular)
+        Err(singular(eta, b.len()))
     }
 }
 
@@ -198,21 +212,8 @@ pub fn solve_regularised_spd(
     b: &DVector<f64>,
     eta: f64,
 ) -> Result<Vec<f64>, LstdError> {
-    if !(eta.is_finite() && eta >= 0.0) {
-        return Err(LstdError::Eta(eta));
-    }
-    let k = b.len();
-    check_len("matrix rows", a.nrows(), k)?;
-    check_len("matrix columns", a.ncols(), k)?;
-    let mut m = a.clone();
-    for i in 0..k {
-        m[(i, i)] += eta;
-    }
-    let chol = m.cholesky().ok_or(LstdError::Singular {
-        eta,
-        features: k,
-        samples: 0,
-    })?;
+    let m = regularised(a, b, eta, ("matrix rows", "matrix columns"))?;
+    let chol = m.cholesky().ok_or_else(|| singular(eta, b.len()))?;
     Ok(chol.solve(b).iter().copied().collect())
 }
 
