@@ -23,13 +23,13 @@ pub trait InitiationClassifier: Debug + Send {
     /// As [`add_example`](Self::add_example); the examples before the bad one are kept.
     fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError>;
 
-    /// Whether `state` is in the initiation set (true everywhere before any data).
+    /// Whether `state` is in the initiation set (true everywhere before the first positive example).
     ///
     /// # Errors
     /// A bad state.
     fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError>;
 
-    /// The decision value w·φ(state) (+∞ before any data), ignoring δ_max.
+    /// The decision value w·φ(state) (+∞ before the first positive example), ignoring δ_max.
     ///
     /// # Errors
     /// A bad state.
@@ -38,10 +38,10 @@ pub trait InitiationClassifier: Debug + Send {
     /// Number of examples seen.
     fn examples(&self) -> usize;
 
-    /// The current weights (empty before any data).
+    /// The current weights (empty before the first positive example).
     fn weights(&self) -> &[f64];
 
-    /// The wire form (`ClassifierKind::Always` before any data).
+    /// The wire form (`ClassifierKind::Always` before the first positive example).
     fn to_msg(&self) -> Classifier;
 
     /// Restricts the set to within this Euclidean distance (raw state) of a positive example

@@ -20,6 +20,11 @@ pub(super) struct LinearSet {
 
 impl LinearSet {
     /// Zero weights over `data`'s features: true everywhere until trained.
+    ///
+    /// The set stays true everywhere until the first *positive* example: failures alone give
+    /// no boundary to learn, and with the nonnegative polynomial features one negative example
+    /// would already push every state's score below 0, so an option that failed once before
+    /// ever succeeding could never be tried again.
     pub(super) fn new(data: LabelledSet) -> LinearSet {
         let f = data.poly().len();
         LinearSet {
@@ -39,35 +44,40 @@ impl LinearSet {
         if self.score(state)? < 0.0 {
             return Ok(false);
         }
-        Ok(match (self.data.is_empty(), max_distance) {
+        Ok(match (self.untrained(), max_distance) {
             (false, Some(d)) => self.data.near_positive(state, d),
             _ => true,
         })
     }
 
-    /// `w · φ(state)`, +∞ before any data.
+    /// No positive example yet (see [`new`](Self::new)).
+    pub(super) fn untrained(&self) -> bool {
+        self.data.positives_count() == 0
+    }
+
+    /// `w · φ(state)`, +∞ before the first positive example.
     pub(super) fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
         self.data.check(state)?;
-        if self.data.is_empty() {
+        if self.untrained() {
             return Ok(f64::INFINITY);
         }
         self.data.featurize_into(state, &mut self.buf);
         Ok(dot(&self.w, &self.buf))
     }
 
-    /// The weights (empty before any data).
+    /// The weights (empty before the first positive example).
     pub(super) fn weights(&self) -> &[f64] {
-        if self.data.is_empty() { &[] } else { &self.w }
+        if self.untrained() { &[] } else { &self.w }
     }
 
-    /// The wire form; `Always` before any data.
+    /// The wire form; `Always` before the first positive example.
     pub(super) fn to_msg(
         &self,
         kind: ClassifierKind,
         degree: u32,
         max_distance: Option<f64>,
     ) -> Classifier {
-        if self.data.is_empty() {
+        if self.untrained() {
             return Classifier::always(self.data.bounds().to_vec());
         }
         Classifier {

@@ -11,6 +11,14 @@
 //! s', terminal)` returns the next primitive action (from the task policy or the running
 //! option) and reports options that ended, with their start state, visited states and outcome,
 //! for initiation-set learning.
+//!
+//! Skill trees (seed §3.2.2–3.2.3) need two links between options, both kept here: an option
+//! may *target* another's initiation set (it succeeds on entering the set where that option can
+//! start), and an option's initiation set may *exclude* others' (no overlap with its siblings
+//! and ancestors). Every initiation classifier is evaluated once per visited state (the seed's
+//! footnote to §3.2.3), and the effective sets of the state before and after the last step are
+//! kept for the caller. Reaching a terminal (goal) state counts as success for every option:
+//! the task's end subsumes every subgoal on the way to it.
 
 use skillbus_bus::msg::Action;
 
@@ -68,12 +76,10 @@ impl Decision {
 /// Why an option execution ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum EndReason {
-    /// Its target event fired: success.
+    /// Its target event fired (or the task reached a terminal state): success.
     Triggered,
     /// s_max steps without reaching the target: failure.
     TimedOut,
-    /// The task episode ended without the target: failure.
-    EpisodeEnded,
 }
 
 /// A finished option execution.
@@ -115,6 +121,31 @@ struct Slot {
     option: SkillOption,
     /// Index in the task action set once admitted.
     action: Option<usize>,
+    /// Succeeds on entering this slot's (effective) initiation set instead of by its own
+    /// termination condition.
+    target: Option<usize>,
+    /// Slots whose initiation sets this one's must not overlap.
+    excluded: Vec<usize>,
+}
+
+/// How an option is linked to the others in a skill tree.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct OptionLinks {
+    /// The slot whose initiation set is this option's target (seed §3.2.2: T = Î of the
+    /// option it chains to); `None` uses the option's own termination condition.
+    pub target: Option<usize>,
+    /// Slots whose initiation sets are removed from this one's (seed §3.2.3: siblings and
+    /// ancestors). Only slots added earlier may be named.
+    pub excluded: Vec<usize>,
+}
+
+/// A slot taken out of an agent by [`OptionAgent::into_options`].
+#[derive(Debug)]
+pub struct TakenOption {
+    pub option: SkillOption,
+    pub links: OptionLinks,
+    /// Whether it had been admitted to the task's action set.
+    pub admitted: bool,
 }
 
 /// Transitions of the running option (state, action, option reward, next state, absorbing).
@@ -141,6 +172,12 @@ pub struct OptionAgent {
     action: u32,
     started: bool,
     mask: Vec<bool>,
+    /// Raw classifier outputs at the current state, one per slot.
+    raw: Vec<bool>,
+    /// Effective initiation sets (classifier minus exclusions) at the state before the last
+    /// step and at the current state.
+    init_before: Vec<bool>,
+    init_now: Vec<bool>,
     phi: Vec<f64>,
     phi_next: Vec<f64>,
 }
@@ -161,6 +198,9 @@ impl OptionAgent {
             action: 0,
             started: false,
             mask: vec![true; primitives],
+            raw: Vec::new(),
+            init_before: Vec::new(),
+            init_now: Vec::new(),
             phi: vec![0.0; f],
             phi_next: vec![0.0; f],
         }
@@ -212,8 +252,85 @@ impl OptionAgent {
         self.slots.push(Slot {
             option,
             action: None,
+            target: None,
+            excluded: Vec::new(),
         });
+        self.raw.push(false);
+        self.init_before.push(false);
+        self.init_now.push(false);
         self.slots.len() - 1
+    }
+
+    /// [`add_option`](Self::add_option) with its links to earlier options. Mid-episode, its
+    /// initiation set at the current state is evaluated at once.
+    ///
+    /// # Errors
+    /// A link to a slot that does not exist yet, or a bad current state.
+    pub fn add_linked_option(
+        &mut self,
+        option: SkillOption,
+        links: OptionLinks,
+    ) -> Result<usize, LearnError> {
+        let slots = self.slots.len();
+        let bad = links
+            .target
+            .into_iter()
+            .chain(links.excluded.iter().copied());
+        for slot in bad {
+            if slot >= slots {
+                return Err(LearnError::UnknownOption { slot, slots });
+            }
+        }
+        let i = self.add_option(option);
+        self.slots[i].target = links.target;
+        self.slots[i].excluded = links.excluded;
+        if self.started {
+            let raw = self.slots[i].option.can_start(&self.state)?;
+            self.raw[i] = raw;
+            let now = raw && !self.slots[i].excluded.iter().any(|&j| self.raw[j]);
+            self.init_now[i] = now;
+            self.init_before[i] = now;
+        }
+        Ok(i)
+    }
+
+    /// The links of an option.
+    ///
+    /// # Errors
+    /// An unknown slot.
+    pub fn links(&self, slot: usize) -> Result<OptionLinks, LearnError> {
+        let s = self.slot(slot)?;
+        Ok(OptionLinks {
+            target: s.target,
+            excluded: s.excluded.clone(),
+        })
+    }
+
+    /// Whether each slot's effective initiation set contains the current state (the state
+    /// the next action is taken in).
+    pub fn initiation_now(&self) -> &[bool] {
+        &self.init_now
+    }
+
+    /// The same for the state the last observed step started from.
+    pub fn initiation_before(&self) -> &[bool] {
+        &self.init_before
+    }
+
+    /// Takes every option out, in slot order, with its links and whether it was admitted
+    /// (to give pre-learned options to a fresh agent).
+    pub fn into_options(self) -> Vec<TakenOption> {
+        self.slots
+            .into_iter()
+            .map(|s| TakenOption {
+                admitted: s.action.is_some(),
+                links: OptionLinks {
+                    target: s.target,
+                    excluded: s.excluded,
+                },
+                option: s.option,
+            })
+            .collect()
     }
 
     /// Adds the option in `slot` to the task action set with Q(s, o) = `initial_value`
@@ -245,11 +362,32 @@ impl OptionAgent {
         self.run.as_ref().map(|r| r.slot)
     }
 
-    fn update_mask(&mut self, state: &[f64]) -> Result<(), LearnError> {
+    /// Evaluates every initiation classifier once at `state` (the new current state), the
+    /// effective sets, and the task action mask.
+    fn refresh_initiation(&mut self, state: &[f64]) -> Result<(), LearnError> {
+        std::mem::swap(&mut self.init_before, &mut self.init_now);
+        for (raw, slot) in self.raw.iter_mut().zip(self.slots.iter_mut()) {
+            *raw = slot.option.can_start(state)?;
+        }
+        for (i, slot) in self.slots.iter().enumerate() {
+            self.init_now[i] = self.raw[i] && !slot.excluded.iter().any(|&j| self.raw[j]);
+        }
         for (k, &slot) in self.action_slot.iter().enumerate() {
-            self.mask[self.primitives + k] = self.slots[slot].option.can_start(state)?;
+            self.mask[self.primitives + k] = self.init_now[slot];
         }
         Ok(())
+    }
+
+    /// Whether slot `i`'s target fired on a step into `state` (initiation sets already
+    /// refreshed at `state`).
+    fn target_fired(&self, i: usize, state: &[f64], terminal: bool) -> Result<bool, LearnError> {
+        if terminal {
+            return Ok(true);
+        }
+        match self.slots[i].target {
+            Some(j) => Ok(self.init_now[j]),
+            None => self.slots[i].option.triggered(state, terminal),
+        }
     }
 
     /// Turns a task action into the primitive to execute, starting an option if needed.
@@ -282,7 +420,8 @@ impl OptionAgent {
     /// A bad state.
     pub fn begin(&mut self, state: &[f64]) -> Result<Decision, LearnError> {
         self.run = None;
-        self.update_mask(state)?;
+        self.refresh_initiation(state)?;
+        self.init_before.clone_from(&self.init_now);
         let a = self.top.begin_masked(state, Some(&self.mask))?;
         let d = self.start(a, state)?;
         self.state.clear();
@@ -310,11 +449,18 @@ impl OptionAgent {
         let a = self.action;
         let running = self.run.as_ref().map(|r| r.slot);
 
-        // Every other option learns its policy off-policy from this transition.
-        for (i, slot) in self.slots.iter_mut().enumerate() {
-            if Some(i) != running {
-                slot.option
-                    .learn_off_policy(&s, a, reward, next_state, terminal)?;
+        // Initiation sets at s' (those at s become `init_before`); then every other option
+        // whose set contains s learns its policy off-policy from this transition (seed §3.3.1:
+        // updates outside it are ignored).
+        self.refresh_initiation(next_state)?;
+        for i in 0..self.slots.len() {
+            if Some(i) != running && self.init_before[i] {
+                let triggered = self.target_fired(i, next_state, terminal)?;
+                let option = &mut self.slots[i].option;
+                let r_o = option.reward(reward, triggered);
+                option
+                    .policy_mut()
+                    .learn(&s, a, r_o, next_state, triggered || terminal)?;
             }
         }
         if self.cfg.intra_option_values {
@@ -323,8 +469,8 @@ impl OptionAgent {
 
         let mut ended = None;
         if let Some(mut run) = self.run.take() {
+            let triggered = self.target_fired(run.slot, next_state, terminal)?;
             let option = &mut self.slots[run.slot].option;
-            let triggered = option.triggered(next_state, terminal)?;
             let r_o = option.reward(reward, triggered);
             let absorbing = triggered || terminal;
             run.states.push(s.clone());
@@ -340,10 +486,9 @@ impl OptionAgent {
             let mut ret = run.ret.unwrap_or_else(|| SmdpReturn::new(1.0));
             ret.add(reward);
             run.ret = Some(ret);
+            // A terminal step counts as triggered (see the module docs).
             let reason = if triggered {
                 Some(EndReason::Triggered)
-            } else if terminal {
-                Some(EndReason::EpisodeEnded)
             } else if ret.duration() >= option.max_steps() {
                 Some(EndReason::TimedOut)
             } else {
@@ -381,7 +526,6 @@ impl OptionAgent {
             self.top
                 .step_smdp(reward_task, duration, next_state, true, None)?
         } else {
-            self.update_mask(next_state)?;
             self.top
                 .step_smdp(reward_task, duration, next_state, false, Some(&self.mask))?
         };
@@ -425,14 +569,14 @@ impl OptionAgent {
             let Some(task_action) = self.slots[i].action else {
                 continue;
             };
-            if Some(i) == running {
+            if Some(i) == running || !self.init_before[i] {
                 continue;
             }
+            let terminates = self.target_fired(i, next_state, terminal)?;
             let option = &mut self.slots[i].option;
-            if !option.can_start(s)? || option.policy_mut().greedy(s)? != a {
+            if option.policy_mut().greedy(s)? != a {
                 continue;
             }
-            let terminates = option.triggered(next_state, terminal)?;
             intra_option_update(
                 self.top.control_mut().q_mut(),
                 &steps,

@@ -9,7 +9,10 @@ mod policy;
 mod reward;
 mod termination;
 
-pub use agent::{Choice, Decision, EndReason, Observed, OptionAgent, OptionAgentConfig, OptionEnd};
+pub use agent::{
+    Choice, Decision, EndReason, Observed, OptionAgent, OptionAgentConfig, OptionEnd, OptionLinks,
+    TakenOption,
+};
 pub use intra::intra_option_update;
 pub use option::SkillOption;
 pub use policy::{OptionPolicy, OptionPolicyConfig};

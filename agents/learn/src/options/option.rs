@@ -77,6 +77,11 @@ impl SkillOption {
         self.initiation.as_mut()
     }
 
+    /// Replaces the initiation classifier.
+    pub fn set_initiation(&mut self, initiation: Box<dyn InitiationClassifier>) {
+        self.initiation = initiation;
+    }
+
     pub fn termination(&self) -> &dyn Termination {
         self.termination.as_ref()
     }

@@ -1,0 +1,493 @@
+//! The skill-chaining agent (seed §3.2, §3.3.1): a task-level Sarsa agent over primitives and
+//! options that creates an option whenever a target event on its list fires, lets it gestate
+//! for g episodes, admits it with the largest task Q seen on its triggering transitions, learns
+//! its initiation set from its executions, and — once that has converged — puts the set on the
+//! target-event list, so that chains and trees of options grow back from the goal.
+
+use rand::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use skillbus_bus::msg::{
+    Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, StateFeature,
+};
+use skillbus_learn::options::{
+    Choice, EpisodeEnd, OptionAgent, OptionAgentConfig, OptionEnd, OptionLinks, OptionPolicy,
+    OptionPolicyConfig, SkillOption,
+};
+use skillbus_learn::td::TraceKind;
+use skillbus_learn::{
+    AbstractionMap, Agent, ConvergenceTest, FourierBasis, LogisticClassifier, LogisticConfig,
+    TdConfig,
+};
+
+use crate::config::ChainingConfig;
+use crate::error::ChainingError;
+use crate::initiation::ChainInitiation;
+use crate::tree::{SkillNode, SkillTree, Stage, Target, TargetEvent};
+
+/// What changed in the tree at the end of an episode.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct TreeChanges {
+    /// Nodes created during the episode.
+    pub created: Vec<usize>,
+    /// Nodes whose gestation ended (now executable).
+    pub admitted: Vec<usize>,
+    /// Nodes whose initiation set converged (now target events).
+    pub converged: Vec<usize>,
+}
+
+impl TreeChanges {
+    pub fn is_empty(&self) -> bool {
+        self.created.is_empty() && self.admitted.is_empty() && self.converged.is_empty()
+    }
+}
+
+/// Options learned by one agent, to hand to another ([`ChainingAgent::with_options`]).
+#[derive(Debug)]
+pub struct LearnedOptions {
+    tree: SkillTree,
+    options: Vec<skillbus_learn::options::TakenOption>,
+}
+
+impl LearnedOptions {
+    pub fn tree(&self) -> &SkillTree {
+        &self.tree
+    }
+}
+
+/// A skill-chaining agent for one environment.
+#[derive(Debug)]
+pub struct ChainingAgent {
+    cfg: ChainingConfig,
+    inner: OptionAgent,
+    tree: SkillTree,
+    state_dim: usize,
+    actions: usize,
+    bounds: Vec<(f64, f64)>,
+    option_abstraction: Abstraction,
+    seeds: ChaCha8Rng,
+    prefix: String,
+    episode: u64,
+    state: Vec<f64>,
+    action: u32,
+    running: Option<usize>,
+    /// Executions started this episode, per node.
+    used: Vec<u32>,
+    changes: TreeChanges,
+}
+
+impl ChainingAgent {
+    /// An agent with no options for environments with `spec`, seeded by `seed`.
+    ///
+    /// # Errors
+    /// A continuous action space or bad parameters.
+    pub fn new(spec: &EnvSpec, cfg: ChainingConfig, seed: u64) -> Result<Self, ChainingError> {
+        let ActionSpace::Discrete { names } = &spec.actions else {
+            return Err(ChainingError::NotDiscrete);
+        };
+        let actions = names.len();
+        let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
+        let mut seeds = ChaCha8Rng::seed_from_u64(seed);
+        let task = task_agent(&cfg, bounds.clone(), actions, seeds.next_u64())?;
+        let option_abstraction = Abstraction {
+            name: "full-state".into(),
+            features: (0..bounds.len() as u32).map(StateFeature::Var).collect(),
+            bounds: bounds.clone(),
+            actions: None,
+            fourier: FourierSpec {
+                order: cfg.option.order,
+                kind: FourierKind::Full,
+            },
+        };
+        AbstractionMap::new(&option_abstraction, bounds.len(), actions)?;
+        Ok(ChainingAgent {
+            inner: OptionAgent::new(task, OptionAgentConfig::default()),
+            tree: SkillTree::new(),
+            state_dim: bounds.len(),
+            actions,
+            bounds,
+            option_abstraction,
+            seeds,
+            prefix: String::new(),
+            episode: 0,
+            state: Vec::new(),
+            action: 0,
+            running: None,
+            used: Vec::new(),
+            changes: TreeChanges::default(),
+            cfg,
+        })
+    }
+
+    /// An agent with a fresh task policy and the options (policies, initiation sets, tree)
+    /// another agent learned. Options still gestating there are kept but never admitted when
+    /// `cfg.tree.discover` is off.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn with_options(
+        spec: &EnvSpec,
+        cfg: ChainingConfig,
+        seed: u64,
+        learned: LearnedOptions,
+    ) -> Result<Self, ChainingError> {
+        let mut agent = ChainingAgent::new(spec, cfg, seed)?;
+        for taken in learned.options {
+            let slot = agent.inner.add_linked_option(taken.option, taken.links)?;
+            agent.used.push(0);
+            if taken.admitted {
+                let q = learned
+                    .tree
+                    .nodes
+                    .get(slot)
+                    .and_then(|n| n.initial_value)
+                    .unwrap_or(0.0);
+                agent.inner.admit(slot, q)?;
+            }
+        }
+        agent.tree = learned.tree;
+        Ok(agent)
+    }
+
+    /// Takes the learned options out (see [`with_options`](Self::with_options)).
+    pub fn into_options(self) -> LearnedOptions {
+        LearnedOptions {
+            tree: self.tree,
+            options: self.inner.into_options(),
+        }
+    }
+
+    /// Prefix of the skill ids of options created from now on.
+    pub fn set_skill_prefix(&mut self, prefix: impl Into<String>) {
+        self.prefix = prefix.into();
+    }
+
+    pub fn config(&self) -> &ChainingConfig {
+        &self.cfg
+    }
+
+    /// The abstraction every option learns in: the whole state, full Fourier basis of order
+    /// `cfg.option.order`.
+    pub fn option_abstraction(&self) -> &Abstraction {
+        &self.option_abstraction
+    }
+
+    pub fn tree(&self) -> &SkillTree {
+        &self.tree
+    }
+
+    /// The option agent underneath (task Q, the options themselves).
+    pub fn options(&self) -> &OptionAgent {
+        &self.inner
+    }
+
+    /// Episodes finished.
+    pub fn episodes(&self) -> u64 {
+        self.episode
+    }
+
+    /// Records that `node`'s current version has been announced; returns its version number.
+    pub fn mark_announced(&mut self, node: usize) -> Option<u32> {
+        let n = self.tree.nodes.get_mut(node)?;
+        n.announced += 1;
+        Some(n.announced)
+    }
+
+    /// Starts an episode in `state`; returns the first primitive action and the option it
+    /// belongs to, if any.
+    ///
+    /// # Errors
+    /// A bad state.
+    pub fn begin(&mut self, state: &[f64]) -> Result<(u32, Option<usize>), ChainingError> {
+        let d = self.inner.begin(state)?;
+        self.running = None;
+        self.take_decision(d.action, d.choice, true, state);
+        Ok((d.action, self.running))
+    }
+
+    fn take_decision(&mut self, action: u32, choice: Choice, fresh: bool, state: &[f64]) {
+        let option = match choice {
+            Choice::Option(slot) => Some(slot),
+            Choice::Primitive(_) => None,
+        };
+        if let Some(slot) = option
+            && (fresh || self.running != Some(slot))
+            && let Some(u) = self.used.get_mut(slot)
+        {
+            *u += 1;
+        }
+        self.running = option;
+        self.action = action;
+        self.state.clear();
+        self.state.extend_from_slice(state);
+    }
+
+    /// The last primitive action gave `reward` and led to `next_state`. Returns the next
+    /// primitive action and its option (`None` once the episode is over).
+    ///
+    /// # Errors
+    /// No episode running, a bad state or reward, or a failed classifier update.
+    pub fn observe(
+        &mut self,
+        reward: f64,
+        next_state: &[f64],
+        terminal: bool,
+    ) -> Result<Option<(u32, Option<usize>)>, ChainingError> {
+        let s = std::mem::take(&mut self.state);
+        let a = self.action;
+        let running = self.running;
+        let obs = self.inner.observe(reward, next_state, terminal)?;
+        let ended = obs.ended.is_some();
+        if let Some(end) = obs.ended {
+            self.learn_initiation(&end)?;
+        }
+        self.check_events(&s, a, terminal, running)?;
+        match obs.next {
+            Some(d) => {
+                self.take_decision(d.action, d.choice, ended, next_state);
+                Ok(Some((d.action, self.running)))
+            }
+            None => {
+                self.running = None;
+                Ok(None)
+            }
+        }
+    }
+
+    /// Labels an execution's states for its initiation classifier (seed §3.3.1): every state
+    /// of a successful execution is positive, the start state of a failed one negative.
+    /// Converged sets are no longer trained.
+    fn learn_initiation(&mut self, end: &OptionEnd) -> Result<(), ChainingError> {
+        let Some(node) = self.tree.nodes.get_mut(end.slot) else {
+            return Ok(());
+        };
+        node.executions += 1;
+        if end.succeeded() {
+            node.successes += 1;
+        }
+        let Stage::Learning { fresh, .. } = &mut node.stage else {
+            return Ok(());
+        };
+        *fresh = true;
+        let classifier = self.inner.option_mut(end.slot)?.initiation_mut();
+        if end.succeeded() {
+            let examples: Vec<(Vec<f64>, bool)> =
+                end.states.iter().map(|s| (s.clone(), true)).collect();
+            node.positives += examples.len();
+            classifier.add_examples(&examples)?;
+        } else {
+            classifier.add_example(end.start_state(), false)?;
+        }
+        Ok(())
+    }
+
+    /// Fires the target events of the step s → s' and creates options (seed §3.2.1–3.2.3).
+    fn check_events(
+        &mut self,
+        s: &[f64],
+        a: u32,
+        terminal: bool,
+        running: Option<usize>,
+    ) -> Result<(), ChainingError> {
+        for e in 0..self.tree.events.len() {
+            let fired = match self.tree.events[e].target {
+                Target::Goal => terminal,
+                Target::Initiation(n) => {
+                    !terminal
+                        && self.inner.initiation_now()[n]
+                        && !self.inner.initiation_before()[n]
+                }
+            };
+            if !fired {
+                continue;
+            }
+            let mut q_sa = None;
+            for &n in &self.tree.events[e].options {
+                let node = &mut self.tree.nodes[n];
+                if let Stage::Gestating { best_q, .. } = &mut node.stage {
+                    let q = match q_sa {
+                        Some(q) => q,
+                        None => *q_sa.insert(self.inner.task_values(s)?[a as usize]),
+                    };
+                    *best_q = best_q.max(q);
+                    node.triggers.push(s.to_vec());
+                }
+            }
+            if self.should_create(e, running) {
+                let q = self.inner.task_values(s)?[a as usize];
+                self.create(e, s, q)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A new option for event `e`: discovery on, the event still open, not reached by an
+    /// option targeting it, and s in no initiation set of one (a gestating option's set is
+    /// everywhere).
+    fn should_create(&self, e: usize, running: Option<usize>) -> bool {
+        let event = &self.tree.events[e];
+        if !self.cfg.tree.discover || !event.open(self.cfg.tree.max_branching) {
+            return false;
+        }
+        let before = self.inner.initiation_before();
+        !event
+            .options
+            .iter()
+            .any(|&n| running == Some(n) || self.tree.nodes[n].gestating() || before[n])
+    }
+
+    fn create(&mut self, e: usize, s: &[f64], q: f64) -> Result<(), ChainingError> {
+        let index = self.tree.nodes.len();
+        let parent = self.tree.events[e].owner();
+        let map = AbstractionMap::new(&self.option_abstraction, self.state_dim, self.actions)?;
+        let o = &self.cfg.option;
+        let policy = OptionPolicy::new(
+            map,
+            OptionPolicyConfig {
+                alpha: o.alpha,
+                gamma: o.gamma,
+                epsilon: o.epsilon,
+            },
+            self.seeds.next_u64(),
+        )?;
+        let classifier = self.classifier()?;
+        let id = format!("{}o{index}", self.prefix);
+        let name = match parent {
+            None => format!("{id}: reach the goal"),
+            Some(p) => format!("{id}: reach {}", self.tree.nodes[p].id),
+        };
+        let option = SkillOption::new(
+            name,
+            policy,
+            Box::new(classifier),
+            Box::new(EpisodeEnd),
+            o.completion_reward,
+            self.cfg.tree.max_skill_steps,
+        )?;
+        let links = OptionLinks {
+            target: parent,
+            excluded: self.tree.exclusions_for(e),
+        };
+        let slot = self.inner.add_linked_option(option, links)?;
+        debug_assert_eq!(slot, index);
+        self.used.push(0);
+        self.tree.events[e].options.push(index);
+        self.tree.nodes.push(SkillNode {
+            id,
+            event: e,
+            parent,
+            stage: Stage::Gestating {
+                episodes_left: self.cfg.tree.gestation,
+                best_q: q,
+            },
+            created: self.episode,
+            triggers: vec![s.to_vec()],
+            initial_value: None,
+            executions: 0,
+            successes: 0,
+            positives: 0,
+            announced: 0,
+        });
+        self.changes.created.push(index);
+        Ok(())
+    }
+
+    /// A fresh initiation classifier (true everywhere).
+    fn classifier(&self) -> Result<LogisticClassifier, ChainingError> {
+        let i = &self.cfg.initiation;
+        Ok(LogisticClassifier::new(
+            self.bounds.clone(),
+            LogisticConfig {
+                degree: i.degree,
+                learning_rate: i.learning_rate,
+                sweeps_per_point: i.sweeps,
+                weighting: i.weighting.into(),
+                max_distance: None,
+            },
+        )?)
+    }
+
+    /// Ends the episode: gestation countdowns, admissions, the convergence test of every
+    /// initiation set that got new examples. Returns what changed in the tree during the
+    /// episode and how often each node was executed.
+    ///
+    /// # Errors
+    /// A failed admission.
+    pub fn end_episode(&mut self) -> Result<(TreeChanges, Vec<u32>), ChainingError> {
+        let i = self.cfg.initiation;
+        for n in 0..self.tree.nodes.len() {
+            match self.tree.nodes[n].stage {
+                Stage::Gestating {
+                    episodes_left,
+                    best_q,
+                } => {
+                    let left = episodes_left.saturating_sub(1);
+                    if left > 0 || !self.cfg.tree.discover {
+                        self.tree.nodes[n].stage = Stage::Gestating {
+                            episodes_left: left,
+                            best_q,
+                        };
+                        continue;
+                    }
+                    self.inner.admit(n, best_q)?;
+                    let triggers = std::mem::take(&mut self.tree.nodes[n].triggers);
+                    let set = ChainInitiation::new(self.classifier()?, triggers, i.max_distance);
+                    self.inner.option_mut(n)?.set_initiation(Box::new(set));
+                    let node = &mut self.tree.nodes[n];
+                    node.initial_value = Some(best_q);
+                    node.stage = Stage::Learning {
+                        test: ConvergenceTest::new(i.convergence, i.convergence_episodes),
+                        fresh: false,
+                    };
+                    self.changes.admitted.push(n);
+                }
+                Stage::Learning { mut test, fresh } => {
+                    if !fresh {
+                        continue;
+                    }
+                    let classifier = self.inner.option_mut(n)?.initiation_mut();
+                    let change = classifier.weight_change();
+                    classifier.mark();
+                    let passed = test.record(change);
+                    if passed && self.tree.nodes[n].positives > 0 {
+                        classifier.set_max_distance(Some(i.max_distance));
+                        self.tree.nodes[n].stage = Stage::Converged {
+                            episode: self.episode,
+                        };
+                        self.tree.events.push(TargetEvent {
+                            target: Target::Initiation(n),
+                            options: Vec::new(),
+                        });
+                        self.changes.converged.push(n);
+                    } else {
+                        self.tree.nodes[n].stage = Stage::Learning { test, fresh: false };
+                    }
+                }
+                Stage::Converged { .. } => {}
+            }
+        }
+        self.episode += 1;
+        self.running = None;
+        let used = std::mem::replace(&mut self.used, vec![0; self.tree.nodes.len()]);
+        Ok((std::mem::take(&mut self.changes), used))
+    }
+}
+
+/// The task-level agent: Sarsa over a full Fourier basis of the state.
+fn task_agent(
+    cfg: &ChainingConfig,
+    bounds: Vec<(f64, f64)>,
+    actions: usize,
+    seed: u64,
+) -> Result<Agent<FourierBasis>, ChainingError> {
+    let t = &cfg.task;
+    let basis = FourierBasis::new(
+        FourierSpec {
+            order: t.order,
+            kind: FourierKind::Full,
+        },
+        bounds,
+    )?;
+    let td =
+        TdConfig::sarsa(t.alpha, t.gamma, t.lambda, t.epsilon).with_traces(TraceKind::Replacing);
+    Ok(Agent::new(basis, actions, td, seed)?)
+}

@@ -1,0 +1,260 @@
+//! Parameters of skill chaining, grouped as the seed's Table 3.1 groups them; `Default` is the
+//! first Pinball instance, [`ChainingConfig::pinball_hard`] the second. Every field can be set
+//! from a TOML file ([`ChainingConfig::from_toml`]) whose errors name the file, line and column.
+
+use serde::{Deserialize, Serialize};
+use skillbus_learn::ClassWeighting;
+
+use crate::error::ChainingError;
+
+/// Task value-function learning: Sarsa over a full Fourier basis of the whole state.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TaskConfig {
+    /// Fourier order: 4 → 625 features per action over Pinball's 4 variables (5 → 1296).
+    pub order: u32,
+    /// α: 0.001 (0.0005).
+    pub alpha: f64,
+    pub gamma: f64,
+    /// The seed says "Sarsa" with no λ; 0 is that literal reading.
+    pub lambda: f64,
+    /// ε: 0.01.
+    pub epsilon: f64,
+    /// Step cap per episode (cut, not terminal).
+    pub max_steps: u64,
+}
+
+impl Default for TaskConfig {
+    fn default() -> TaskConfig {
+        TaskConfig {
+            order: 4,
+            alpha: 0.001,
+            gamma: 1.0,
+            lambda: 0.0,
+            epsilon: 0.01,
+            max_steps: 10_000,
+        }
+    }
+}
+
+/// Option value-function learning: Q-learning over each option's own Fourier basis.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct OptionConfig {
+    /// Fourier order: 3 → 256 features per action.
+    pub order: u32,
+    /// α_o: 0.0005.
+    pub alpha: f64,
+    pub gamma: f64,
+    /// ε_o: 0.01.
+    pub epsilon: f64,
+    /// c of R_o = R + c·T (eq. 3.2). The seed gives no value; 0 makes every option a
+    /// shortest-path problem to its target under the task's own step costs.
+    pub completion_reward: f64,
+}
+
+impl Default for OptionConfig {
+    fn default() -> OptionConfig {
+        OptionConfig {
+            order: 3,
+            alpha: 0.0005,
+            gamma: 1.0,
+            epsilon: 0.01,
+            completion_reward: 0.0,
+        }
+    }
+}
+
+/// The skill-chaining parameters proper.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TreeConfig {
+    /// b_max, options per target event (3); `None` is unbounded.
+    pub max_branching: Option<u32>,
+    /// g, episodes of off-policy learning before an option can be executed (10).
+    pub gestation: u32,
+    /// s_max, steps before an execution counts as failed (250).
+    pub max_skill_steps: u32,
+    /// Create new options (false: only use and refine the options the agent was given).
+    pub discover: bool,
+}
+
+impl Default for TreeConfig {
+    fn default() -> TreeConfig {
+        TreeConfig {
+            max_branching: Some(3),
+            gestation: 10,
+            max_skill_steps: 250,
+            discover: true,
+        }
+    }
+}
+
+/// The initiation-set classifier: weighted logistic regression over polynomial features.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct InitiationConfig {
+    /// Polynomial degree: 2 → 81 features over 4 variables.
+    pub degree: u32,
+    /// η: 0.1.
+    pub learning_rate: f64,
+    /// k, sweeps per new data point: 100.
+    pub sweeps: u32,
+    /// ε_I: converged when the mean weight change stays below it for two episodes (0.15).
+    pub convergence: f64,
+    /// Consecutive episodes below ε_I (2).
+    pub convergence_episodes: u32,
+    /// δ_max, applied once converged (0.1).
+    pub max_distance: f64,
+    /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
+    /// amplifies the majority class, against its stated aim "to balance positive and negative
+    /// examples"; on the first Pinball instance it also learned worse (see the README).
+    pub weighting: Weighting,
+}
+
+impl Default for InitiationConfig {
+    fn default() -> InitiationConfig {
+        InitiationConfig {
+            degree: 2,
+            learning_rate: 0.1,
+            sweeps: 100,
+            convergence: 0.15,
+            convergence_episodes: 2,
+            max_distance: 0.1,
+            weighting: Weighting::Balanced,
+        }
+    }
+}
+
+/// Class weights of the initiation classifier (see [`ClassWeighting`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Weighting {
+    /// The seed's wording: positives by f₊, negatives by f₋.
+    Seed,
+    /// Positives by f₋, negatives by f₊ (balances the classes).
+    Balanced,
+    Uniform,
+}
+
+impl From<Weighting> for ClassWeighting {
+    fn from(w: Weighting) -> ClassWeighting {
+        match w {
+            Weighting::Seed => ClassWeighting::Seed,
+            Weighting::Balanced => ClassWeighting::Balanced,
+            Weighting::Uniform => ClassWeighting::Uniform,
+        }
+    }
+}
+
+/// Everything a skill-chaining agent is configured by.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ChainingConfig {
+    pub task: TaskConfig,
+    pub option: OptionConfig,
+    pub tree: TreeConfig,
+    pub initiation: InitiationConfig,
+}
+
+impl ChainingConfig {
+    /// The first Pinball instance (Table 3.1).
+    pub fn pinball() -> ChainingConfig {
+        ChainingConfig::default()
+    }
+
+    /// The second instance: 5th-order task basis (1296 features per action), α = 0.0005.
+    pub fn pinball_hard() -> ChainingConfig {
+        let mut c = ChainingConfig::default();
+        c.task.order = 5;
+        c.task.alpha = 0.0005;
+        c
+    }
+
+    /// Parses a TOML document over `base` (fields absent from the file keep `base`'s value);
+    /// `path` names the file in errors.
+    ///
+    /// # Errors
+    /// A syntax error, an unknown key or a wrongly typed value, with its line and column.
+    pub fn from_toml(text: &str, path: &str, base: ChainingConfig) -> Result<Self, ChainingError> {
+        let error = |line, column, message: String| ChainingError::Config {
+            path: path.to_owned(),
+            line,
+            column,
+            message,
+        };
+        // Parsing the text alone checks syntax, keys and types with positions in the text.
+        toml::from_str::<ChainingConfig>(text).map_err(|e| {
+            let (line, column) = e.span().map_or((0, 0), |s| line_col(text, s.start));
+            error(line, column, e.message().to_owned())
+        })?;
+        let doc: toml::Table = toml::from_str(text).map_err(|e| error(0, 0, e.to_string()))?;
+        let mut merged = toml::Table::try_from(base).map_err(|e| error(0, 0, e.to_string()))?;
+        for (section, value) in doc {
+            match (merged.get_mut(&section), value) {
+                (Some(toml::Value::Table(into)), toml::Value::Table(from)) => into.extend(from),
+                (_, value) => {
+                    merged.insert(section, value);
+                }
+            }
+        }
+        toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e: toml::de::Error| error(0, 0, e.message().to_owned()))
+    }
+}
+
+/// 1-based (line, column) of byte `offset` in `text`.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_table_3_1() {
+        let c = ChainingConfig::pinball();
+        assert_eq!(
+            (c.task.order, c.task.alpha, c.task.epsilon),
+            (4, 0.001, 0.01)
+        );
+        assert_eq!(
+            (c.option.order, c.option.alpha, c.option.epsilon),
+            (3, 0.0005, 0.01)
+        );
+        assert_eq!(c.tree.max_branching, Some(3));
+        assert_eq!((c.tree.gestation, c.tree.max_skill_steps), (10, 250));
+        let i = c.initiation;
+        assert_eq!((i.degree, i.learning_rate, i.sweeps), (2, 0.1, 100));
+        assert_eq!((i.convergence, i.max_distance), (0.15, 0.1));
+        let h = ChainingConfig::pinball_hard();
+        assert_eq!((h.task.order, h.task.alpha), (5, 0.0005));
+    }
+
+    #[test]
+    fn toml_overrides_and_errors() {
+        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\n";
+        let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
+        assert_eq!(c.tree.gestation, 4);
+        assert_eq!(c.option.alpha, 0.001);
+        assert_eq!(c.task.order, 5, "unset fields keep the base");
+        assert_eq!(c.tree.max_skill_steps, 250);
+
+        let bad = "[tree]\ngestation = 4\nbranching = 2\n";
+        let e = ChainingConfig::from_toml(bad, "x.toml", ChainingConfig::default()).unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("x.toml:3:"), "{msg}");
+        assert!(msg.contains("branching"), "{msg}");
+
+        let typed = "[task]\norder = \"four\"\n";
+        let msg = ChainingConfig::from_toml(typed, "y.toml", ChainingConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(msg.starts_with("y.toml:2:"), "{msg}");
+    }
+}

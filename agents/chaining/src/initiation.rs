@@ -1,0 +1,134 @@
+//! The initiation set of an admitted option: the seed's weighted logistic classifier (§3.3.1)
+//! once it has seen both a success and a failure; before that, the neighbourhood (δ_max) of
+//! the states from which its target was triggered during gestation and of the states of its
+//! successful executions.
+//!
+//! Why the second part: the seed initialises the set to "true everywhere". Taken literally,
+//! with the positive polynomial kernel, the first failed execution makes the logistic set empty
+//! forever; kept true everywhere until a first success instead, the optimistic Q(s, o) makes the
+//! task run the untrained option from far away again and again (measured on the first Pinball
+//! instance: about 200 failed 250-step executions in a row, with no policy learning, since
+//! failed executions are discarded and a running option learns nothing off-policy). Starting
+//! it only near where its target is known to be one step away gives it its first successes,
+//! and the set then grows outwards from them (one class alone has no boundary: with successes
+//! only, the logistic set is everywhere). Once both classes are present the classifier alone
+//! decides, as the seed describes.
+
+use skillbus_bus::msg::Classifier;
+use skillbus_learn::{InitiationClassifier, LearnError, LogisticClassifier};
+
+/// See the module docs.
+#[derive(Debug, Clone)]
+pub struct ChainInitiation {
+    inner: LogisticClassifier,
+    triggers: Vec<Vec<f64>>,
+    radius: f64,
+}
+
+impl ChainInitiation {
+    /// `classifier` (untrained), usable within `radius` of `triggers` until its first positive
+    /// example.
+    pub fn new(classifier: LogisticClassifier, triggers: Vec<Vec<f64>>, radius: f64) -> Self {
+        ChainInitiation {
+            inner: classifier,
+            triggers,
+            radius,
+        }
+    }
+
+    /// Fewer than two classes seen.
+    fn one_class(&self) -> bool {
+        let data = self.inner.data();
+        let pos = data.positives_count();
+        pos == 0 || pos == data.len()
+    }
+
+    fn near_known(&self, state: &[f64]) -> bool {
+        let r2 = self.radius * self.radius;
+        let positives = self.inner.data().positives();
+        self.triggers.iter().chain(positives).any(|t| {
+            t.iter()
+                .zip(state)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                <= r2
+        })
+    }
+}
+
+impl InitiationClassifier for ChainInitiation {
+    fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
+        self.inner.add_example(state, positive)
+    }
+
+    fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError> {
+        self.inner.add_examples(examples)
+    }
+
+    fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
+        if self.one_class() {
+            // Validate the state as the classifier would.
+            self.inner.score(state)?;
+            return Ok(self.near_known(state));
+        }
+        self.inner.predict(state)
+    }
+
+    fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
+        self.inner.score(state)
+    }
+
+    fn examples(&self) -> usize {
+        self.inner.examples()
+    }
+
+    fn weights(&self) -> &[f64] {
+        self.inner.weights()
+    }
+
+    fn to_msg(&self) -> Classifier {
+        self.inner.to_msg()
+    }
+
+    fn set_max_distance(&mut self, d: Option<f64>) {
+        self.inner.set_max_distance(d);
+    }
+
+    fn mark(&mut self) {
+        self.inner.mark();
+    }
+
+    fn weight_change(&self) -> f64 {
+        self.inner.weight_change()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use skillbus_learn::LogisticConfig;
+
+    #[test]
+    fn near_triggers_until_the_first_success() {
+        let c = LogisticClassifier::new(vec![(0.0, 1.0); 2], LogisticConfig::default()).unwrap();
+        let mut i = ChainInitiation::new(c, vec![vec![0.9, 0.9]], 0.1);
+        assert!(i.predict(&[0.85, 0.9]).unwrap());
+        assert!(!i.predict(&[0.2, 0.2]).unwrap());
+        // Failures alone change nothing.
+        let mut f = i.clone();
+        f.add_example(&[0.5, 0.5], false).unwrap();
+        assert!(!f.predict(&[0.2, 0.2]).unwrap());
+        assert!(f.predict(&[0.9, 0.95]).unwrap());
+        // Successes only: near them too.
+        i.add_examples(&[(vec![0.9, 0.9], true), (vec![0.8, 0.85], true)])
+            .unwrap();
+        assert!(i.predict(&[0.75, 0.8]).unwrap());
+        assert!(!i.predict(&[0.6, 0.6]).unwrap());
+        // Both classes: the classifier decides (positives near (0.9, 0.9), negatives far).
+        i.add_example(&[0.1, 0.1], false).unwrap();
+        assert!(i.predict(&[0.6, 0.6]).unwrap());
+        assert!(i.predict(&[0.9, 0.9]).unwrap());
+        assert!(!i.predict(&[0.1, 0.15]).unwrap());
+        assert!(i.predict(&[f64::NAN, 0.0]).is_err());
+    }
+}
