@@ -9,9 +9,11 @@ use rand_chacha::ChaCha8Rng;
 use skillbus_bus::env::RemoteEnv;
 use skillbus_bus::msg::{Action, ActionSpace, EpisodeStat};
 use skillbus_bus::{Env, Name};
+use skillbus_chaining::{Announcer, ChainingAgent};
 use skillbus_learn::{FlatConfig, FlatLearner};
 
 use super::BusArgs;
+use super::chaining_args::ChainingArgs;
 
 #[derive(Debug, Subcommand)]
 pub enum AgentCommand {
@@ -19,6 +21,9 @@ pub enum AgentCommand {
     Random(RandomArgs),
     /// The flat Sarsa learner (seed §3.3.1's baseline) against a remote environment.
     Flat(FlatArgs),
+    /// The skill-chaining agent (seed ch. 3) against a remote environment; announces every
+    /// skill whose initiation set has converged on skills/{id}.
+    Chaining(Box<ChainingAgentArgs>),
 }
 
 /// Which environment to drive and how patient to be with it.
@@ -110,10 +115,32 @@ pub struct RandomArgs {
     pub seed: u64,
 }
 
+#[derive(Debug, Args)]
+pub struct ChainingAgentArgs {
+    #[command(flatten)]
+    pub remote: RemoteArgs,
+    #[arg(long, default_value_t = 250)]
+    pub episodes: u64,
+    #[command(flatten)]
+    pub chaining: ChainingArgs,
+    /// Seed of the agent; episode k resets the environment with seed + k.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Name under which episode statistics are published (metrics/{agent}/episodes); also
+    /// the prefix of the skill ids.
+    #[arg(long, default_value = "chaining")]
+    pub agent: String,
+    /// Announce a new version of every converged skill every N episodes (0: only when it
+    /// converges and at the end).
+    #[arg(long, default_value_t = 25)]
+    pub announce_every: u64,
+}
+
 pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
     match cmd {
         AgentCommand::Random(a) => random(bus, a),
         AgentCommand::Flat(a) => flat(bus, a),
+        AgentCommand::Chaining(a) => chaining(bus, *a),
     }
 }
 
@@ -175,6 +202,54 @@ fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
             rec.ret, rec.steps
         );
         stats.put(&rec.to_stat(agent.as_str(), 0, episode))?;
+    }
+    Ok(())
+}
+
+fn chaining(bus_args: &BusArgs, a: ChainingAgentArgs) -> Result<()> {
+    let (bus, _presence) = bus_args.open_as("agent")?;
+    let mut env = a.remote.connect(&bus)?;
+    let mut agent = ChainingAgent::new(env.spec(), a.chaining.config()?, a.seed)?;
+    let name = Name::new("agent", a.agent.clone())?;
+    agent.set_skill_prefix(format!("{name}-"));
+    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
+    let note = format!("skill chaining, seed {}", a.seed);
+    let who = Announcer {
+        env: &a.remote.env,
+        agent: name.as_str(),
+        note: &note,
+    };
+    println!("episode  return      steps  options  steps/s");
+    for episode in 0..a.episodes {
+        let start = Instant::now();
+        let report = agent.episode(&mut env, Some(a.seed.wrapping_add(episode)), false)?;
+        let rec = &report.record;
+        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
+        println!(
+            "{episode:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
+            rec.ret, rec.steps
+        );
+        stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
+        let last = episode + 1 == a.episodes;
+        let every = a.announce_every > 0 && (episode + 1) % a.announce_every == 0;
+        let due: Vec<usize> = if last || every {
+            (0..agent.tree().nodes.len()).collect()
+        } else {
+            report.changes.converged.clone()
+        };
+        for node in due {
+            let version = agent.tree().nodes[node].announced + 1;
+            let Some(def) = agent.skill_def(node, version, &who, skillbus_bus::presence::now_ms())
+            else {
+                continue;
+            };
+            let id = Name::new("skill", def.id.clone())?;
+            bus.put(&bus.keys().skill(&id), &def)
+                .with_context(|| format!("announcing skill {id}"))?;
+            agent.mark_announced(node);
+            tracing::info!(skill = %id, version, "announced");
+        }
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 mod agent;
 mod bench;
 mod bus_args;
+mod chaining_args;
 mod experiment;
 mod library;
 mod ps;

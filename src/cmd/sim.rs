@@ -2,9 +2,10 @@
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
-use skillbus_bus::Name;
 use skillbus_bus::env::serve_env;
+use skillbus_bus::{Env, Name};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+use skillbus_sim::playroom::{Playroom, PlayroomOptions};
 
 use super::BusArgs;
 
@@ -12,6 +13,8 @@ use super::BusArgs;
 pub enum SimCommand {
     /// The Pinball domain (seed §3.3) with the reference physics.
     Pinball(PinballArgs),
+    /// The Continuous Playroom (seed §4.2), with its 17-abstraction library in the spec.
+    Playroom(PlayroomArgs),
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -40,6 +43,19 @@ pub struct PinballArgs {
     pub max_steps: Option<u64>,
 }
 
+#[derive(Debug, Args)]
+pub struct PlayroomArgs {
+    /// Name of the environment on the bus.
+    #[arg(long, default_value = "playroom")]
+    pub name: String,
+    /// Seed of the layout RNG used by resets without a seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Episode step cap (episodes end truncated after this many steps).
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+}
+
 impl From<RulesArg> for Rules {
     fn from(r: RulesArg) -> Rules {
         match r {
@@ -52,6 +68,7 @@ impl From<RulesArg> for Rules {
 pub fn run(bus: &BusArgs, cmd: SimCommand) -> Result<()> {
     match cmd {
         SimCommand::Pinball(a) => pinball(bus, a),
+        SimCommand::Playroom(a) => playroom(bus, a),
     }
 }
 
@@ -71,13 +88,29 @@ fn pinball(bus_args: &BusArgs, a: PinballArgs) -> Result<()> {
             max_steps: a.max_steps,
         },
     );
+    serve(bus_args, &name, env, &format!("Pinball ({})", a.config))
+}
+
+fn playroom(bus_args: &BusArgs, a: PlayroomArgs) -> Result<()> {
+    let name = Name::new("env", a.name.clone())?;
+    let env = Playroom::new(PlayroomOptions {
+        seed: a.seed,
+        max_steps: a.max_steps,
+    });
+    serve(bus_args, &name, env, "the Continuous Playroom")
+}
+
+/// Serves `env` as `name` until Ctrl-C/SIGTERM, then logs the counts and closes the bus.
+fn serve<E>(bus_args: &BusArgs, name: &Name, env: E, what: &str) -> Result<()>
+where
+    E: Env + Send + 'static,
+{
     let shutdown = crate::signal::shutdown_channel()?;
     let (bus, _presence) = bus_args.open_as("sim")?;
-    let served = serve_env(&bus, &name, env).context("serving the environment")?;
+    let served = serve_env(&bus, name, env).context("serving the environment")?;
     tracing::info!(
-        "serving Pinball ({}) as env {name} on {}",
-        a.config,
-        bus.keys().sim_step(&name)
+        "serving {what} as env {name} on {}",
+        bus.keys().sim_step(name)
     );
     let _ = shutdown.recv();
     let stats = served.stats();

@@ -2,6 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod bad_messages;
+mod chaining;
 mod learners;
 mod library;
 mod mesh;

@@ -7,12 +7,49 @@ use skillbus_bus::msg::{Abstraction, FourierSpec, StateFeature};
 use crate::error::{LearnError, check_finite, check_len};
 use crate::fourier::FourierBasis;
 
+/// Deepest nesting of [`StateFeature::Gated`] accepted (the Playroom needs 2); deeper wire
+/// features are refused rather than recursed into.
+pub const MAX_GATE_DEPTH: usize = 8;
+
 /// One resolved abstract feature.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 enum Feature {
     Var(usize),
     Diff(usize, usize),
     Random,
+    /// `inner` while `low <= state[var] <= high`, `otherwise` elsewhere.
+    Gated {
+        inner: Box<Feature>,
+        var: usize,
+        low: f64,
+        high: f64,
+        otherwise: f64,
+    },
+}
+
+impl Feature {
+    fn eval<R: Rng + ?Sized>(&self, state: &[f64], rng: &mut R) -> f64 {
+        match self {
+            Feature::Var(i) => state[*i],
+            Feature::Diff(a, b) => state[*a] - state[*b],
+            Feature::Random => rng.random::<f64>(),
+            Feature::Gated {
+                inner,
+                var,
+                low,
+                high,
+                otherwise,
+            } => {
+                // Evaluated first so a gated `Random` draws whether or not the gate is open.
+                let value = inner.eval(state, rng);
+                if (*low..=*high).contains(&state[*var]) {
+                    value
+                } else {
+                    *otherwise
+                }
+            }
+        }
+    }
 }
 
 /// A validated abstraction over a state of known dimension and a known number of actions.
@@ -32,8 +69,10 @@ impl AbstractionMap {
     /// actions.
     ///
     /// # Errors
-    /// A feature naming a variable outside the state, a bounds count different from the feature
-    /// count, bad bounds, an action out of range, repeated or an empty action subset.
+    /// A feature naming a variable outside the state, a gate with non-finite or inverted
+    /// limits, a non-finite `otherwise`, gates nested deeper than [`MAX_GATE_DEPTH`], a bounds
+    /// count different from the feature count, bad bounds, an action out of range, repeated or
+    /// an empty action subset.
     pub fn new(
         abs: &Abstraction,
         state_dim: usize,
@@ -50,25 +89,12 @@ impl AbstractionMap {
                 abs.features.len()
             )));
         }
-        let var = |i: u32| -> Result<usize, LearnError> {
-            let i = i as usize;
-            if i < state_dim {
-                Ok(i)
-            } else {
-                Err(bad(format!(
-                    "feature uses state variable {i}, the state has {state_dim}"
-                )))
-            }
-        };
         let features = abs
             .features
             .iter()
-            .map(|f| {
-                Ok(match *f {
-                    StateFeature::Var(i) => Feature::Var(var(i)?),
-                    StateFeature::Diff(a, b) => Feature::Diff(var(a)?, var(b)?),
-                    StateFeature::Random => Feature::Random,
-                })
+            .enumerate()
+            .map(|(index, f)| {
+                resolve(f, state_dim, 0).map_err(|r| bad(format!("feature {index}: {r}")))
             })
             .collect::<Result<Vec<_>, LearnError>>()?;
         for (index, &(low, high)) in abs.bounds.iter().enumerate() {
@@ -172,11 +198,7 @@ impl AbstractionMap {
         check_len("abstract feature buffer", out.len(), self.features.len())?;
         check_finite("state", state)?;
         for (o, f) in out.iter_mut().zip(&self.features) {
-            *o = match *f {
-                Feature::Var(i) => state[i],
-                Feature::Diff(a, b) => state[a] - state[b],
-                Feature::Random => rng.random::<f64>(),
-            };
+            *o = f.eval(state, rng);
         }
         Ok(())
     }
@@ -190,6 +212,53 @@ impl AbstractionMap {
         self.map_into(state, &mut out, rng)?;
         Ok(out)
     }
+}
+
+/// Resolves one wire feature at gate depth `depth`; the error is the reason alone.
+fn resolve(f: &StateFeature, state_dim: usize, depth: usize) -> Result<Feature, String> {
+    let var = |i: u32| -> Result<usize, String> {
+        let i = i as usize;
+        if i < state_dim {
+            Ok(i)
+        } else {
+            Err(format!(
+                "uses state variable {i}, the state has {state_dim}"
+            ))
+        }
+    };
+    Ok(match f {
+        StateFeature::Var(i) => Feature::Var(var(*i)?),
+        StateFeature::Diff(a, b) => Feature::Diff(var(*a)?, var(*b)?),
+        StateFeature::Random => Feature::Random,
+        StateFeature::Gated {
+            feature,
+            var: v,
+            low,
+            high,
+            otherwise,
+        } => {
+            if depth >= MAX_GATE_DEPTH {
+                return Err(format!("gates nested deeper than {MAX_GATE_DEPTH}"));
+            }
+            if !(low.is_finite() && high.is_finite() && low <= high) {
+                return Err(format!(
+                    "gate on state variable {v} must have finite limits with low <= high, got [{low}, {high}]"
+                ));
+            }
+            if !otherwise.is_finite() {
+                return Err(format!(
+                    "gate on state variable {v} has a non-finite otherwise value"
+                ));
+            }
+            Feature::Gated {
+                var: var(*v)?,
+                inner: Box::new(resolve(feature, state_dim, depth + 1)?),
+                low: *low,
+                high: *high,
+                otherwise: *otherwise,
+            }
+        }
+    })
 }
 
 #[cfg(test)]
@@ -256,5 +325,85 @@ mod tests {
         assert!(err(a).contains("2 bounds for 1 features"));
         let all = AbstractionMap::new(&abs(vec![StateFeature::Var(1)], None), 2, 4).unwrap();
         assert_eq!(all.actions(), &[0, 1, 2, 3]);
+    }
+
+    fn gate(feature: StateFeature, var: u32, value: f64) -> StateFeature {
+        StateFeature::gated_eq(feature, var, value, -9.0)
+    }
+
+    #[test]
+    fn gated_features_pass_the_inner_value_only_inside_the_gate() {
+        // Diff(0, 1) while s2 == 1 and s3 == 0, -9 elsewhere; a gated Var with an interval.
+        let both = gate(gate(StateFeature::Diff(0, 1), 2, 1.0), 3, 0.0);
+        let interval = StateFeature::Gated {
+            feature: Box::new(StateFeature::Var(0)),
+            var: 1,
+            low: 0.25,
+            high: 0.5,
+            otherwise: 0.5,
+        };
+        let m = AbstractionMap::new(&abs(vec![both, interval], None), 4, 2).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+        let mut at = |s: [f64; 4]| m.map(&s, &mut rng).unwrap();
+        // Both gates open; the interval includes both of its ends.
+        assert_eq!(at([0.75, 0.25, 1.0, 0.0]), [0.5, 0.75]);
+        assert_eq!(at([0.75, 0.5, 1.0, 0.0]), [0.25, 0.75]);
+        // One gate closed closes the conjunction.
+        assert_eq!(at([0.75, 0.25, 0.0, 0.0]), [-9.0, 0.75]);
+        assert_eq!(at([0.75, 0.25, 1.0, 1.0]), [-9.0, 0.75]);
+        assert_eq!(at([0.75, 0.25, 0.0, 1.0]), [-9.0, 0.75]);
+        // Outside the interval on either side.
+        assert_eq!(at([0.75, 0.625, 1.0, 0.0]), [0.125, 0.5]);
+        assert_eq!(at([0.75, 0.125, 1.0, 0.0]), [0.625, 0.5]);
+    }
+
+    #[test]
+    fn gated_random_draws_whether_or_not_the_gate_is_open() {
+        let m = AbstractionMap::new(
+            &abs(
+                vec![gate(StateFeature::Random, 0, 1.0), StateFeature::Random],
+                None,
+            ),
+            1,
+            1,
+        )
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let closed = m.map(&[0.0], &mut rng).unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let open = m.map(&[1.0], &mut rng).unwrap();
+        assert_eq!(closed[0], -9.0);
+        assert!((0.0..1.0).contains(&open[0]));
+        // Same number of draws: the ungated feature sees the same value.
+        assert_eq!(closed[1], open[1]);
+    }
+
+    #[test]
+    fn refuses_bad_gates() {
+        let err = |f: StateFeature| {
+            AbstractionMap::new(&abs(vec![f], None), 2, 1)
+                .unwrap_err()
+                .to_string()
+        };
+        assert!(
+            err(gate(StateFeature::Var(0), 2, 1.0)).contains("feature 0: uses state variable 2")
+        );
+        assert!(err(gate(StateFeature::Var(5), 0, 1.0)).contains("state variable 5"));
+        let inverted = StateFeature::Gated {
+            feature: Box::new(StateFeature::Var(0)),
+            var: 1,
+            low: 1.0,
+            high: 0.0,
+            otherwise: 0.0,
+        };
+        assert!(err(inverted).contains("low <= high"));
+        let nan = StateFeature::gated_eq(StateFeature::Var(0), 1, 0.0, f64::NAN);
+        assert!(err(nan).contains("non-finite otherwise"));
+        let mut deep = StateFeature::Var(0);
+        for _ in 0..MAX_GATE_DEPTH {
+            deep = gate(deep, 1, 0.0);
+        }
+        assert!(AbstractionMap::new(&abs(vec![deep.clone()], None), 2, 1).is_ok());
+        assert!(err(gate(deep, 1, 0.0)).contains("nested deeper than 8"));
     }
 }

@@ -119,11 +119,7 @@ pub fn validate(def: &SkillDef, spec: &EnvSpec) -> Result<(), Rejection> {
         )));
     }
     for (i, f) in abs.features.iter().enumerate() {
-        let used: &[u32] = match f {
-            StateFeature::Var(a) => std::slice::from_ref(a),
-            StateFeature::Diff(a, b) => &[*a, *b][..],
-            StateFeature::Random => &[],
-        };
+        let used = StateFeature::variables(f);
         if let Some(v) = used.iter().find(|&&v| v as usize >= vars) {
             return Err(Rejection::Abstraction(format!(
                 "abstraction {} feature {i} reads state variable {v}, env {} has {vars}",

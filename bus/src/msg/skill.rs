@@ -31,6 +31,11 @@ impl FourierSpec {
 }
 
 /// One feature of the abstract state, computed from the full state.
+///
+/// `Gated` was added after the first release of the v1 schemas (for the Continuous Playroom's
+/// task features, seed §4.2). The change is additive: every payload written before it decodes
+/// unchanged, so the schema versions stay at 1; a decoder built before it refuses a payload that
+/// uses `Gated` with a decode error (logged and counted, never a crash).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum StateFeature {
     /// State variable `i`, with its declared bounds.
@@ -39,6 +44,76 @@ pub enum StateFeature {
     Diff(u32, u32),
     /// A uniform random value in [0, 1] drawn each step (a deliberately useless feature).
     Random,
+    /// `feature` while state variable `var` lies in `[low, high]` (both ends included), the
+    /// constant `otherwise` elsewhere.
+    ///
+    /// A conjunction of conditions is a gate inside a gate (with the same `otherwise`): the
+    /// Playroom's "Δx of hand and ball while the light is on and the music off" is
+    /// `Gated { Gated { Diff(hand_x, ball_x), light ∈ [1, 1] }, music ∈ [0, 0] }`. Binary
+    /// flags are exactly `0.0` or `1.0`, so `low == high` tests a flag. The feature is
+    /// evaluated (a `Random` one draws its value) whether or not the gate is open, so the draws
+    /// do not depend on the state. Consumers limit the nesting depth (see `skillbus-learn`).
+    Gated {
+        feature: Box<StateFeature>,
+        var: u32,
+        low: f64,
+        high: f64,
+        otherwise: f64,
+    },
+}
+
+impl StateFeature {
+    /// `feature` while `state[var] == value`, `otherwise` elsewhere.
+    pub fn gated_eq(feature: StateFeature, var: u32, value: f64, otherwise: f64) -> StateFeature {
+        StateFeature::Gated {
+            feature: Box::new(feature),
+            var,
+            low: value,
+            high: value,
+            otherwise,
+        }
+    }
+
+    /// Every state variable the feature reads (gate variables included), in reading order; a
+    /// variable may appear more than once.
+    pub fn variables(&self) -> Vec<u32> {
+        let mut out = Vec::new();
+        self.collect_variables(&mut out);
+        out
+    }
+
+    fn collect_variables(&self, out: &mut Vec<u32>) {
+        match self {
+            StateFeature::Var(a) => out.push(*a),
+            StateFeature::Diff(a, b) => out.extend([*a, *b]),
+            StateFeature::Random => {}
+            StateFeature::Gated { feature, var, .. } => {
+                feature.collect_variables(out);
+                out.push(*var);
+            }
+        }
+    }
+}
+
+/// `s3`, `s0-s5`, `random`, and `(s0-s6 if s16 in [1, 1] else -1)` for a gate.
+impl std::fmt::Display for StateFeature {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            StateFeature::Var(i) => write!(f, "s{i}"),
+            StateFeature::Diff(i, j) => write!(f, "s{i}-s{j}"),
+            StateFeature::Random => f.write_str("random"),
+            StateFeature::Gated {
+                feature,
+                var,
+                low,
+                high,
+                otherwise,
+            } => write!(
+                f,
+                "({feature} if s{var} in [{low}, {high}] else {otherwise})"
+            ),
+        }
+    }
 }
 
 /// An abstraction (seed ch. 4): σ as features of the full state, τ as an action subset, and the
@@ -164,4 +239,64 @@ pub struct SkillDef {
 pub struct SkillTree {
     pub env: String,
     pub skills: Vec<SkillDef>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn playroom_like() -> StateFeature {
+        StateFeature::gated_eq(
+            StateFeature::gated_eq(StateFeature::Diff(4, 14), 16, 1.0, -1.0),
+            17,
+            0.0,
+            -1.0,
+        )
+    }
+
+    #[test]
+    fn gated_features_list_their_variables_and_print() {
+        let g = playroom_like();
+        assert_eq!(g.variables(), vec![4, 14, 16, 17]);
+        assert_eq!(StateFeature::Var(3).variables(), vec![3]);
+        assert_eq!(StateFeature::Random.variables(), Vec::<u32>::new());
+        assert_eq!(
+            g.to_string(),
+            "((s4-s14 if s16 in [1, 1] else -1) if s17 in [0, 0] else -1)"
+        );
+        assert_eq!(StateFeature::Diff(0, 5).to_string(), "s0-s5");
+        assert_eq!(StateFeature::Random.to_string(), "random");
+    }
+
+    #[test]
+    fn gated_features_survive_the_codec_and_old_payloads_still_decode() {
+        use crate::codec::{decode, encode};
+        use crate::msg::Message;
+        let abs = |features: Vec<StateFeature>| Abstraction {
+            name: "a".into(),
+            bounds: vec![(-1.0, 1.0); features.len()],
+            features,
+            actions: None,
+            fourier: FourierSpec {
+                order: 3,
+                kind: FourierKind::Independent,
+            },
+        };
+        let schema = Abstraction::schema_id();
+        let new = abs(vec![
+            StateFeature::Var(1),
+            StateFeature::Diff(2, 3),
+            StateFeature::Random,
+            playroom_like(),
+        ]);
+        let back: Abstraction = decode(Some(&schema), &encode(&new).unwrap()).unwrap();
+        assert_eq!(back, new);
+        // Payloads of the pre-`Gated` variants are unchanged by the new variant.
+        let old = abs(new.features[..3].to_vec());
+        let back: Abstraction = decode(Some(&schema), &encode(&old).unwrap()).unwrap();
+        assert_eq!(back, old);
+        let mut cbor = Vec::new();
+        ciborium::into_writer(&old, &mut cbor).unwrap();
+        assert_eq!(decode::<Abstraction>(Some(&schema), &cbor).unwrap(), old);
+    }
 }

@@ -153,15 +153,7 @@ pub fn show(r: &SkillRecord, versions: &[u32]) {
     field("created", time(s.created_ms));
     field("stored", time(r.stored_ms));
     let a = &s.abstraction;
-    let features: Vec<String> = a
-        .features
-        .iter()
-        .map(|f| match f {
-            StateFeature::Var(i) => format!("s{i}"),
-            StateFeature::Diff(i, j) => format!("s{i}-s{j}"),
-            StateFeature::Random => "random".into(),
-        })
-        .collect();
+    let features: Vec<String> = a.features.iter().map(StateFeature::to_string).collect();
     field(
         "abstraction",
         format!(

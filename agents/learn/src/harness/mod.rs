@@ -38,6 +38,7 @@ mod run;
 mod seed;
 mod summary;
 mod tdist;
+mod welch;
 mod write;
 
 pub use error::HarnessError;
@@ -51,4 +52,5 @@ pub use run::{
 pub use seed::{run_seed, splitmix64_mix};
 pub use summary::{Stats, SummaryRow, summarize};
 pub use tdist::{t_cdf, t_quantile};
+pub use welch::{WelchTest, welch};
 pub use write::{write_episodes, write_summary};

@@ -116,8 +116,13 @@ impl ConditionResult {
     /// window are left out.
     #[must_use]
     pub fn window_stats(&self, window: Range<usize>) -> Stats {
-        let means: Vec<f64> = self
-            .runs
+        summarize(&self.window_means(window))
+    }
+
+    /// Each run's mean return over the episodes `window` (runs with none in it left out).
+    #[must_use]
+    pub fn window_means(&self, window: Range<usize>) -> Vec<f64> {
+        self.runs
             .iter()
             .filter_map(|r| {
                 let eps = r
@@ -125,8 +130,7 @@ impl ConditionResult {
                     .get(window.start..window.end.min(r.episodes.len()))?;
                 (!eps.is_empty()).then(|| eps.iter().map(|x| x.ret).sum::<f64>() / eps.len() as f64)
             })
-            .collect();
-        summarize(&means)
+            .collect()
     }
 
     /// The rows of this condition's per-episode CSV.

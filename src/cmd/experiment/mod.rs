@@ -1,24 +1,23 @@
 //! `skillbus experiment …`: the seed's experiments, run in process through the harness, written
-//! as CSV and drawn as figures.
+//! as CSV and drawn as figures. One file per experiment; this one has what they share.
+
+mod chaining;
+mod chaining_figures;
+mod flat;
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_learn::FlatLearner;
-use skillbus_learn::harness::{
-    Condition, ConditionResult, EpisodeRecord, HarnessConfig, Progress, RunContext, run_experiment,
-};
-use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
-
-use super::agent::FlatLearnerArgs;
-use super::sim::RulesArg;
+use skillbus_learn::harness::{ConditionResult, ExperimentResult, HarnessConfig, Progress};
 
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
     /// The flat (no options) Sarsa learner on Pinball (seed §3.3.1's baseline).
-    PinballFlat(PinballFlatArgs),
+    PinballFlat(flat::PinballFlatArgs),
+    /// Flat, skill-chaining and given-options agents on Pinball side by side (seed Fig. 3.4
+    /// and 3.7), with a sample trajectory (Fig. 3.5) and initiation sets (Fig. 3.6).
+    PinballChaining(Box<chaining::PinballChainingArgs>),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -68,58 +67,28 @@ impl HarnessArgs {
     }
 }
 
-#[derive(Debug, Args)]
-pub struct PinballFlatArgs {
-    #[command(flatten)]
-    pub harness: HarnessArgs,
-    /// Pinball configuration file, or a built-in name.
-    #[arg(long, default_value = "simple")]
-    pub config: String,
-    #[arg(long, value_enum, default_value = "java")]
-    pub rules: RulesArg,
-    #[command(flatten)]
-    pub learner: FlatLearnerArgs,
-}
-
 pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
-        ExperimentCommand::PinballFlat(a) => pinball_flat(a),
+        ExperimentCommand::PinballFlat(a) => flat::pinball_flat(a),
+        ExperimentCommand::PinballChaining(a) => chaining::pinball_chaining(*a),
     }
 }
 
-fn pinball_flat(a: PinballFlatArgs) -> Result<()> {
-    let table = PinballConfig::resolve(&a.config)
-        .with_context(|| format!("loading Pinball configuration {}", a.config))?;
-    let flat = a.learner.config();
-    let rules = a.rules.into();
-    let condition = Condition::from_fn(
-        "flat",
-        |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-            let mut env = Pinball::new(
-                table.clone(),
-                PinballOptions {
-                    rules,
-                    seed: ctx.seed,
-                    max_steps: None,
-                },
-            );
-            let mut learner = FlatLearner::new(skillbus_bus::Env::spec(&env), flat, ctx.seed)?;
-            for _ in 0..ctx.episodes {
-                emit(learner.episode(&mut env, None)?);
-            }
-            Ok::<(), skillbus_learn::FlatError>(())
-        },
-    );
-    let started = Instant::now();
-    let result = run_experiment(&[condition], &a.harness.config())?;
-    let elapsed = started.elapsed().as_secs_f64();
-    let dir = a.harness.out_dir();
+/// Writes the CSVs and learning curves of `result` into the harness's output folder, prints
+/// the first/last-ten summary of every condition and the step rate; returns the folder and
+/// the files written.
+fn write_results(
+    result: &ExperimentResult,
+    harness: &HarnessArgs,
+    elapsed: f64,
+) -> Result<(PathBuf, Vec<PathBuf>)> {
+    let dir = harness.out_dir();
     let written = result
         .write_csv(&dir)
         .with_context(|| format!("writing results to {}", dir.display()))?;
     let figures = skillbus_dashboards::report::render_summary(&written.summary)?;
     for c in &result.conditions {
-        print_window_summary(c, a.harness.episodes);
+        print_window_summary(c, harness.episodes);
     }
     let steps: u64 = result
         .conditions
@@ -132,15 +101,10 @@ fn pinball_flat(a: PinballFlatArgs) -> Result<()> {
         "{steps} steps in {elapsed:.1} s: {:.0} steps/s (all threads, physics included)",
         steps as f64 / elapsed
     );
-    for p in written
-        .episodes
-        .iter()
-        .chain([&written.summary])
-        .chain(&figures)
-    {
-        println!("wrote {}", p.display());
-    }
-    Ok(())
+    let mut files = written.episodes.clone();
+    files.push(written.summary.clone());
+    files.extend(figures);
+    Ok((dir, files))
 }
 
 /// Mean return of the first and the last ten episodes, with 95 % confidence intervals.

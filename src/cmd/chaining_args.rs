@@ -1,0 +1,143 @@
+//! The skill-chaining agent's parameters on the command line, shared by `agent chaining` and
+//! `experiment pinball-chaining`: a preset (the seed's first or second Pinball instance), an
+//! optional TOML file over it, then any single flag over both.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+use clap::{Args, ValueEnum};
+use skillbus_chaining::ChainingConfig;
+use skillbus_chaining::config::Weighting;
+
+/// Which of the seed's settings to start from (Table 3.1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Preset {
+    /// First instance: 4th-order task basis, α = 0.001.
+    First,
+    /// Second instance: 5th-order task basis, α = 0.0005.
+    Second,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum WeightingArg {
+    Seed,
+    Balanced,
+    Uniform,
+}
+
+impl From<WeightingArg> for Weighting {
+    fn from(w: WeightingArg) -> Weighting {
+        match w {
+            WeightingArg::Seed => Weighting::Seed,
+            WeightingArg::Balanced => Weighting::Balanced,
+            WeightingArg::Uniform => Weighting::Uniform,
+        }
+    }
+}
+
+/// Skill-chaining parameters (defaults: seed Table 3.1).
+#[derive(Debug, Clone, Args)]
+pub struct ChainingArgs {
+    /// Base settings.
+    #[arg(long, value_enum, default_value = "first")]
+    pub preset: Preset,
+    /// TOML file over the preset: sections [task], [option], [tree], [initiation].
+    #[arg(long, value_name = "FILE")]
+    pub chaining_config: Option<PathBuf>,
+    /// Task: Fourier order.
+    #[arg(long)]
+    pub task_order: Option<u32>,
+    /// Task: α.
+    #[arg(long)]
+    pub task_alpha: Option<f64>,
+    /// Task: ε.
+    #[arg(long)]
+    pub task_epsilon: Option<f64>,
+    /// Task: Sarsa λ.
+    #[arg(long)]
+    pub task_lambda: Option<f64>,
+    /// Step cap per episode.
+    #[arg(long)]
+    pub max_steps: Option<u64>,
+    /// Options: Fourier order.
+    #[arg(long)]
+    pub option_order: Option<u32>,
+    /// Options: α_o.
+    #[arg(long)]
+    pub option_alpha: Option<f64>,
+    /// Options: ε_o.
+    #[arg(long)]
+    pub option_epsilon: Option<f64>,
+    /// Options: completion reward c of R + c·T.
+    #[arg(long)]
+    pub completion_reward: Option<f64>,
+    /// b_max (0: unbounded).
+    #[arg(long)]
+    pub max_branching: Option<u32>,
+    /// Gestation period g, in episodes.
+    #[arg(long)]
+    pub gestation: Option<u32>,
+    /// s_max, steps before an option execution fails.
+    #[arg(long)]
+    pub skill_steps: Option<u32>,
+    /// Initiation classifier: polynomial degree.
+    #[arg(long)]
+    pub init_degree: Option<u32>,
+    /// Initiation classifier: η.
+    #[arg(long)]
+    pub init_rate: Option<f64>,
+    /// Initiation classifier: sweeps per new data point k.
+    #[arg(long)]
+    pub init_sweeps: Option<u32>,
+    /// Initiation classifier: ε_I.
+    #[arg(long)]
+    pub init_convergence: Option<f64>,
+    /// Initiation classifier: δ_max.
+    #[arg(long)]
+    pub init_distance: Option<f64>,
+    /// Initiation classifier: class weights.
+    #[arg(long, value_enum)]
+    pub weighting: Option<WeightingArg>,
+}
+
+impl ChainingArgs {
+    /// The configuration: preset, then the TOML file, then the flags.
+    pub fn config(&self) -> Result<ChainingConfig> {
+        let mut c = match self.preset {
+            Preset::First => ChainingConfig::pinball(),
+            Preset::Second => ChainingConfig::pinball_hard(),
+        };
+        if let Some(path) = &self.chaining_config {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            c = ChainingConfig::from_toml(&text, &path.display().to_string(), c)?;
+        }
+        set(&mut c.task.order, self.task_order);
+        set(&mut c.task.alpha, self.task_alpha);
+        set(&mut c.task.epsilon, self.task_epsilon);
+        set(&mut c.task.lambda, self.task_lambda);
+        set(&mut c.task.max_steps, self.max_steps);
+        set(&mut c.option.order, self.option_order);
+        set(&mut c.option.alpha, self.option_alpha);
+        set(&mut c.option.epsilon, self.option_epsilon);
+        set(&mut c.option.completion_reward, self.completion_reward);
+        if let Some(b) = self.max_branching {
+            c.tree.max_branching = (b > 0).then_some(b);
+        }
+        set(&mut c.tree.gestation, self.gestation);
+        set(&mut c.tree.max_skill_steps, self.skill_steps);
+        set(&mut c.initiation.degree, self.init_degree);
+        set(&mut c.initiation.learning_rate, self.init_rate);
+        set(&mut c.initiation.sweeps, self.init_sweeps);
+        set(&mut c.initiation.convergence, self.init_convergence);
+        set(&mut c.initiation.max_distance, self.init_distance);
+        set(&mut c.initiation.weighting, self.weighting.map(Into::into));
+        Ok(c)
+    }
+}
+
+fn set<T>(field: &mut T, value: Option<T>) {
+    if let Some(v) = value {
+        *field = v;
+    }
+}

@@ -1,0 +1,249 @@
+//! `skillbus experiment pinball-chaining`: flat agents, skill-chaining agents and agents given
+//! pre-learned options on one Pinball table, side by side (seed §3.4, Fig. 3.4 and 3.7), plus
+//! Welch tests between the conditions and the figures of one sample run (Fig. 3.5, 3.6).
+//!
+//! The given options of run k are those skill chaining learns in `--prelearn` episodes with
+//! run k's seed, i.e. exactly what run k of the chaining condition ends with when `--prelearn`
+//! equals `--episodes`; the given agents then learn a fresh task policy over them on a fresh
+//! table, creating no options of their own.
+
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::{Args, ValueEnum};
+use skillbus_bus::Env;
+use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError};
+use skillbus_learn::harness::{
+    Condition, EpisodeRecord, ExperimentResult, RunContext, run_experiment, splitmix64_mix, welch,
+};
+use skillbus_learn::{FlatConfig, FlatLearner};
+use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+
+use super::super::chaining_args::ChainingArgs;
+use super::super::sim::RulesArg;
+use super::chaining_figures::{Sample, draw_sample};
+use super::{HarnessArgs, write_results};
+
+/// The experiment's conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Which {
+    Flat,
+    Chaining,
+    Given,
+}
+
+#[derive(Debug, Args)]
+pub struct PinballChainingArgs {
+    #[command(flatten)]
+    pub harness: HarnessArgs,
+    /// Pinball configuration file, or a built-in name (`hard-two` is the seed's second
+    /// instance, with `--preset second`).
+    #[arg(long, default_value = "simple")]
+    pub config: String,
+    #[arg(long, value_enum, default_value = "java")]
+    pub rules: RulesArg,
+    #[command(flatten)]
+    pub chaining: ChainingArgs,
+    /// Episodes of skill chaining that produce the given options.
+    #[arg(long, default_value_t = 250)]
+    pub prelearn: usize,
+    /// Conditions to run.
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "flat,chaining,given"
+    )]
+    pub conditions: Vec<Which>,
+}
+
+/// A fresh table for one run.
+fn table_env(table: &PinballConfig, rules: Rules, seed: u64) -> Pinball {
+    Pinball::new(
+        table.clone(),
+        PinballOptions {
+            rules,
+            seed,
+            max_steps: None,
+        },
+    )
+}
+
+/// The flat learner with the chaining agent's task settings.
+fn flat_config(c: &ChainingConfig) -> FlatConfig {
+    FlatConfig {
+        order: c.task.order,
+        alpha: c.task.alpha,
+        gamma: c.task.gamma,
+        lambda: c.task.lambda,
+        epsilon: c.task.epsilon,
+        max_steps: c.task.max_steps,
+        ..FlatConfig::pinball()
+    }
+}
+
+/// Skill chaining for `episodes` episodes with run seed `seed`, reporting each to `emit`; the
+/// last episode is traced into `sample` when given.
+fn chain(
+    table: &PinballConfig,
+    rules: Rules,
+    cfg: ChainingConfig,
+    seed: u64,
+    episodes: usize,
+    emit: &mut dyn FnMut(EpisodeRecord),
+    sample: Option<&Mutex<Option<Sample>>>,
+) -> Result<ChainingAgent, ChainingError> {
+    let mut env = table_env(table, rules, seed);
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
+    for e in 0..episodes {
+        let trace = sample.is_some() && e + 1 == episodes;
+        let report = agent.episode(&mut env, None, trace)?;
+        if let (Some(slot), Some(path)) = (sample, report.trace) {
+            let s = Sample::capture(
+                &agent,
+                path,
+                env.spec().geometry.clone().unwrap_or_default(),
+            );
+            if let Ok(mut guard) = slot.lock() {
+                *guard = Some(s);
+            }
+        }
+        emit(report.record);
+    }
+    Ok(agent)
+}
+
+pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
+    let table = PinballConfig::resolve(&a.config)
+        .with_context(|| format!("loading Pinball configuration {}", a.config))?;
+    let cfg = a.chaining.config()?;
+    if a.conditions.is_empty() {
+        bail!("no conditions to run");
+    }
+    let rules: Rules = a.rules.into();
+    let sample_run = a.harness.run.unwrap_or(0);
+    let sample: Mutex<Option<Sample>> = Mutex::new(None);
+    let mut conditions = Vec::new();
+    let table = &table;
+    for which in &a.conditions {
+        conditions.push(match which {
+            Which::Flat => Condition::from_fn(
+                "flat",
+                move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                    let mut env = table_env(table, rules, ctx.seed);
+                    let mut learner = FlatLearner::new(env.spec(), flat_config(&cfg), ctx.seed)?;
+                    for _ in 0..ctx.episodes {
+                        emit(learner.episode(&mut env, None)?);
+                    }
+                    Ok::<(), skillbus_learn::FlatError>(())
+                },
+            ),
+            Which::Chaining => {
+                let sample = &sample;
+                Condition::from_fn(
+                    "chaining",
+                    move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                        let keep = (ctx.run == sample_run).then_some(sample);
+                        chain(table, rules, cfg, ctx.seed, ctx.episodes, emit, keep).map(|_| ())
+                    },
+                )
+            }
+            Which::Given => {
+                let prelearn = a.prelearn;
+                Condition::from_fn(
+                    "given",
+                    move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                        let learned =
+                            chain(table, rules, cfg, ctx.seed, prelearn, &mut |_| {}, None)?
+                                .into_options();
+                        let mut given = cfg;
+                        given.tree.discover = false;
+                        let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
+                        let mut env = table_env(table, rules, seed);
+                        let mut agent =
+                            ChainingAgent::with_options(env.spec(), given, seed, learned)?;
+                        for _ in 0..ctx.episodes {
+                            emit(agent.episode(&mut env, None, false)?.record);
+                        }
+                        Ok::<(), ChainingError>(())
+                    },
+                )
+            }
+        });
+    }
+    let started = Instant::now();
+    let result = run_experiment(&conditions, &a.harness.config())?;
+    let elapsed = started.elapsed().as_secs_f64();
+    drop(conditions);
+    let (dir, mut files) = write_results(&result, &a.harness, elapsed)?;
+    files.push(write_tests(&result, a.harness.episodes, &dir)?);
+    if let Some(s) = sample.into_inner().ok().flatten() {
+        files.extend(draw_sample(&s, &dir)?);
+    }
+    println!("wall time {elapsed:.1} s");
+    for p in files {
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// Welch tests of chaining against flat and of given against flat at the windows the seed
+/// discusses (episodes 41–50 and the last ten), printed and written to `tests.csv`.
+fn write_tests(
+    result: &ExperimentResult,
+    episodes: usize,
+    dir: &Path,
+) -> Result<std::path::PathBuf> {
+    let path = dir.join("tests.csv");
+    let mut out = String::from("window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater\n");
+    let windows = [(40usize, 50usize), (episodes.saturating_sub(10), episodes)];
+    let Some(flat) = result.condition("flat") else {
+        std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
+        return Ok(path);
+    };
+    for other in ["chaining", "given"] {
+        let Some(c) = result.condition(other) else {
+            continue;
+        };
+        for &(lo, hi) in &windows {
+            if hi > episodes || lo >= hi {
+                continue;
+            }
+            let (x, y) = (c.window_means(lo..hi), flat.window_means(lo..hi));
+            let (sx, sy) = (c.window_stats(lo..hi), flat.window_stats(lo..hi));
+            let w = welch(&x, &y);
+            println!(
+                "episodes {}-{hi}: {other} {:.0} (sd {:.0}) vs flat {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}",
+                lo + 1,
+                sx.mean,
+                sx.sd,
+                sy.mean,
+                sy.sd,
+                w.t,
+                w.df,
+                w.p_greater
+            );
+            out.push_str(&format!(
+                "{}-{hi},{other},flat,{},{},{},{},{},{},{},{},{}\n",
+                lo + 1,
+                sx.n,
+                sy.n,
+                sx.mean,
+                sy.mean,
+                sx.sd,
+                sy.sd,
+                w.t,
+                w.df,
+                w.p_greater
+            ));
+        }
+    }
+    let mut f =
+        std::fs::File::create(&path).with_context(|| format!("writing {}", path.display()))?;
+    f.write_all(out.as_bytes())
+        .with_context(|| format!("writing {}", path.display()))?;
+    Ok(path)
+}
