@@ -95,6 +95,10 @@ pub struct ChainingArgs {
     /// Initiation classifier: δ_max.
     #[arg(long)]
     pub init_distance: Option<f64>,
+    /// Initiation classifier: apply δ_max while still learning (true) or only once converged
+    /// (false, the seed's wording).
+    #[arg(long)]
+    pub init_restrict_early: Option<bool>,
     /// Initiation classifier: class weights.
     #[arg(long, value_enum)]
     pub weighting: Option<WeightingArg>,
@@ -131,6 +135,7 @@ impl ChainingArgs {
         set(&mut c.initiation.sweeps, self.init_sweeps);
         set(&mut c.initiation.convergence, self.init_convergence);
         set(&mut c.initiation.max_distance, self.init_distance);
+        set(&mut c.initiation.restrict_early, self.init_restrict_early);
         set(&mut c.initiation.weighting, self.weighting.map(Into::into));
         Ok(c)
     }

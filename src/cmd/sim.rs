@@ -27,7 +27,7 @@ pub enum RulesArg {
 
 #[derive(Debug, Args)]
 pub struct PinballArgs {
-    /// Configuration file, or a built-in name: simple, hard, medium, box, empty.
+    /// Configuration file, or a built-in name: simple, hard, hard-two, medium, box, empty.
     #[arg(long, default_value = "simple")]
     pub config: String,
     /// Name of the environment on the bus.

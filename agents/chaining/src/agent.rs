@@ -9,6 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use skillbus_bus::msg::{
     Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, StateFeature,
 };
+use skillbus_learn::InitiationClassifier;
 use skillbus_learn::options::{
     Choice, EpisodeEnd, OptionAgent, OptionAgentConfig, OptionEnd, OptionLinks, OptionPolicy,
     OptionPolicyConfig, SkillOption,
@@ -320,9 +321,11 @@ impl ChainingAgent {
         Ok(())
     }
 
-    /// A new option for event `e`: discovery on, the event still open, not reached by an
-    /// option targeting it, and s in no initiation set of one (a gestating option's set is
-    /// everywhere).
+    /// A new option for event `e` (seed §3.2.3): discovery on, the event still open, not
+    /// reached by an option targeting it, and s in no initiation set of one. An option whose
+    /// set is not learned yet (gestating or learning) counts as covering every state — the
+    /// seed's "initialised to be true everywhere" — so siblings are only created beside
+    /// options whose extent is known.
     fn should_create(&self, e: usize, running: Option<usize>) -> bool {
         let event = &self.tree.events[e];
         if !self.cfg.tree.discover || !event.open(self.cfg.tree.max_branching) {
@@ -332,7 +335,7 @@ impl ChainingAgent {
         !event
             .options
             .iter()
-            .any(|&n| running == Some(n) || self.tree.nodes[n].gestating() || before[n])
+            .any(|&n| running == Some(n) || !self.tree.nodes[n].converged() || before[n])
     }
 
     fn create(&mut self, e: usize, s: &[f64], q: f64) -> Result<(), ChainingError> {
@@ -430,7 +433,11 @@ impl ChainingAgent {
                     }
                     self.inner.admit(n, best_q)?;
                     let triggers = std::mem::take(&mut self.tree.nodes[n].triggers);
-                    let set = ChainInitiation::new(self.classifier()?, triggers, i.max_distance);
+                    let mut set =
+                        ChainInitiation::new(self.classifier()?, triggers, i.max_distance);
+                    if i.restrict_early {
+                        set.set_max_distance(Some(i.max_distance));
+                    }
                     self.inner.option_mut(n)?.set_initiation(Box::new(set));
                     let node = &mut self.tree.nodes[n];
                     node.initial_value = Some(best_q);

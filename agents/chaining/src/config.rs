@@ -104,8 +104,13 @@ pub struct InitiationConfig {
     pub convergence: f64,
     /// Consecutive episodes below ε_I (2).
     pub convergence_episodes: u32,
-    /// δ_max, applied once converged (0.1).
+    /// δ_max (0.1): the set is restricted to this distance of a positive example once
+    /// converged (the seed), or from admission with `restrict_early`.
     pub max_distance: f64,
+    /// Apply δ_max while the set is still being learned too, not only once it has converged
+    /// (default on: on the first Pinball instance the over-general sets of options still
+    /// learning cost many failed 250-step executions; see the README).
+    pub restrict_early: bool,
     /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
     /// amplifies the majority class, against its stated aim "to balance positive and negative
     /// examples"; on the first Pinball instance it also learned worse (see the README).
@@ -121,6 +126,7 @@ impl Default for InitiationConfig {
             convergence: 0.15,
             convergence_episodes: 2,
             max_distance: 0.1,
+            restrict_early: true,
             weighting: Weighting::Balanced,
         }
     }

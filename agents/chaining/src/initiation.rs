@@ -15,13 +15,14 @@
 //! decides, as the seed describes.
 
 use skillbus_bus::msg::Classifier;
+use skillbus_learn::classifier::PointIndex;
 use skillbus_learn::{InitiationClassifier, LearnError, LogisticClassifier};
 
 /// See the module docs.
 #[derive(Debug, Clone)]
 pub struct ChainInitiation {
     inner: LogisticClassifier,
-    triggers: Vec<Vec<f64>>,
+    triggers: PointIndex,
     radius: f64,
 }
 
@@ -29,9 +30,13 @@ impl ChainInitiation {
     /// `classifier` (untrained), usable within `radius` of `triggers` until its first positive
     /// example.
     pub fn new(classifier: LogisticClassifier, triggers: Vec<Vec<f64>>, radius: f64) -> Self {
+        let mut index = PointIndex::new();
+        for t in triggers {
+            index.push(t);
+        }
         ChainInitiation {
             inner: classifier,
-            triggers,
+            triggers: index,
             radius,
         }
     }
@@ -43,16 +48,8 @@ impl ChainInitiation {
         pos == 0 || pos == data.len()
     }
 
-    fn near_known(&self, state: &[f64]) -> bool {
-        let r2 = self.radius * self.radius;
-        let positives = self.inner.data().positives();
-        self.triggers.iter().chain(positives).any(|t| {
-            t.iter()
-                .zip(state)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                <= r2
-        })
+    fn near_known(&mut self, state: &[f64]) -> bool {
+        self.triggers.any_within(state, self.radius) || self.inner.near_positive(state, self.radius)
     }
 }
 

@@ -28,6 +28,11 @@ const BUILTINS: &[(&str, &str)] = &[
         "hard",
         include_str!("../../data/pinball/pinball_hard_single.cfg"),
     ),
+    // The seed's second instance (§3.3): the hard table with a second start point.
+    (
+        "hard-two",
+        include_str!("../../data/pinball/pinball_hard_two_start.cfg"),
+    ),
     (
         "medium",
         include_str!("../../data/pinball/pinball_medium.cfg"),
@@ -470,6 +475,12 @@ mod tests {
         assert_eq!(simple.polygons().len(), 10);
         assert_eq!(simple.polygons()[5].len(), 8);
         assert_eq!(PinballConfig::builtin("hard").unwrap().polygons().len(), 18);
+        let two = PinballConfig::builtin("hard-two").unwrap();
+        assert_eq!(two.starts(), &[[0.055, 0.95], [0.945, 0.95]]);
+        assert_eq!(
+            two.polygons(),
+            PinballConfig::builtin("hard").unwrap().polygons()
+        );
         // The box file has no trailing newline; the hard one has trailing spaces.
         assert_eq!(PinballConfig::builtin("box").unwrap().polygons().len(), 5);
     }
@@ -486,7 +497,10 @@ mod tests {
         );
         let e = PinballConfig::resolve("no-such-table").unwrap_err();
         let msg = e.to_string();
-        assert!(msg.contains("simple, hard, medium, box, empty"), "{msg}");
+        assert!(
+            msg.contains("simple, hard, hard-two, medium, box, empty"),
+            "{msg}"
+        );
         assert!(msg.starts_with("no-such-table: "), "{msg}");
     }
 

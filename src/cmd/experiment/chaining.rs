@@ -3,10 +3,12 @@
 //! Welch tests between the conditions and the figures of one sample run (Fig. 3.5, 3.6).
 //!
 //! The given options of run k are those skill chaining learns in `--prelearn` episodes with
-//! run k's seed, i.e. exactly what run k of the chaining condition ends with when `--prelearn`
-//! equals `--episodes`; the given agents then learn a fresh task policy over them on a fresh
-//! table, creating no options of their own.
+//! run k's seed: exactly what run k of the chaining condition ends with when `--prelearn`
+//! equals `--episodes` (then they are taken from it rather than learned again). The given
+//! agents learn a fresh task policy over them on a fresh table, creating no options of their
+//! own.
 
+use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
@@ -15,7 +17,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use skillbus_bus::Env;
-use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError};
+use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError, LearnedOptions};
 use skillbus_learn::harness::{
     Condition, EpisodeRecord, ExperimentResult, RunContext, run_experiment, splitmix64_mix, welch,
 };
@@ -126,11 +128,17 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     let rules: Rules = a.rules.into();
     let sample_run = a.harness.run.unwrap_or(0);
     let sample: Mutex<Option<Sample>> = Mutex::new(None);
-    let mut conditions = Vec::new();
+    // The given condition reuses what each chaining run ends with when that is what it would
+    // pre-learn anyway (same seed, same episodes), so it runs after the others.
+    let want_given = a.conditions.contains(&Which::Given);
+    let reuse =
+        want_given && a.conditions.contains(&Which::Chaining) && a.prelearn == a.harness.episodes;
+    let learned: Mutex<HashMap<usize, LearnedOptions>> = Mutex::new(HashMap::new());
     let table = &table;
+    let mut first = Vec::new();
     for which in &a.conditions {
-        conditions.push(match which {
-            Which::Flat => Condition::from_fn(
+        match which {
+            Which::Flat => first.push(Condition::from_fn(
                 "flat",
                 move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
                     let mut env = table_env(table, rules, ctx.seed);
@@ -140,44 +148,62 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
                     }
                     Ok::<(), skillbus_learn::FlatError>(())
                 },
-            ),
+            )),
             Which::Chaining => {
-                let sample = &sample;
-                Condition::from_fn(
+                let (sample, learned) = (&sample, &learned);
+                first.push(Condition::from_fn(
                     "chaining",
                     move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
                         let keep = (ctx.run == sample_run).then_some(sample);
-                        chain(table, rules, cfg, ctx.seed, ctx.episodes, emit, keep).map(|_| ())
-                    },
-                )
-            }
-            Which::Given => {
-                let prelearn = a.prelearn;
-                Condition::from_fn(
-                    "given",
-                    move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-                        let learned =
-                            chain(table, rules, cfg, ctx.seed, prelearn, &mut |_| {}, None)?
-                                .into_options();
-                        let mut given = cfg;
-                        given.tree.discover = false;
-                        let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
-                        let mut env = table_env(table, rules, seed);
-                        let mut agent =
-                            ChainingAgent::with_options(env.spec(), given, seed, learned)?;
-                        for _ in 0..ctx.episodes {
-                            emit(agent.episode(&mut env, None, false)?.record);
+                        let agent = chain(table, rules, cfg, ctx.seed, ctx.episodes, emit, keep)?;
+                        if reuse && let Ok(mut map) = learned.lock() {
+                            map.insert(ctx.run, agent.into_options());
                         }
                         Ok::<(), ChainingError>(())
                     },
-                )
+                ));
             }
-        });
+            Which::Given => {}
+        }
     }
     let started = Instant::now();
-    let result = run_experiment(&conditions, &a.harness.config())?;
+    let mut result = if first.is_empty() {
+        ExperimentResult {
+            base_seed: a.harness.seed,
+            episodes: a.harness.episodes,
+            conditions: Vec::new(),
+        }
+    } else {
+        run_experiment(&first, &a.harness.config())?
+    };
+    drop(first);
+    if want_given {
+        let prelearn = a.prelearn;
+        let learned = &learned;
+        let given = Condition::from_fn(
+            "given",
+            move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                let stored = learned.lock().ok().and_then(|mut m| m.remove(&ctx.run));
+                let options = match stored {
+                    Some(o) => o,
+                    None => chain(table, rules, cfg, ctx.seed, prelearn, &mut |_| {}, None)?
+                        .into_options(),
+                };
+                let mut given = cfg;
+                given.tree.discover = false;
+                let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
+                let mut env = table_env(table, rules, seed);
+                let mut agent = ChainingAgent::with_options(env.spec(), given, seed, options)?;
+                for _ in 0..ctx.episodes {
+                    emit(agent.episode(&mut env, None, false)?.record);
+                }
+                Ok::<(), ChainingError>(())
+            },
+        );
+        let second = run_experiment(&[given], &a.harness.config())?;
+        result.conditions.extend(second.conditions);
+    }
     let elapsed = started.elapsed().as_secs_f64();
-    drop(conditions);
     let (dir, mut files) = write_results(&result, &a.harness, elapsed)?;
     files.push(write_tests(&result, a.harness.episodes, &dir)?);
     if let Some(s) = sample.into_inner().ok().flatten() {

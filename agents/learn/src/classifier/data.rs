@@ -7,6 +7,7 @@ use crate::poly::PolyFeatures;
 use crate::scale::unit;
 
 use super::ClassifierError;
+use super::near::PointIndex;
 
 /// A growing set of labelled states.
 #[derive(Debug, Clone, PartialEq)]
@@ -16,7 +17,7 @@ pub struct LabelledSet {
     /// Row-major features, `poly.len()` per example.
     rows: Vec<f64>,
     labels: Vec<bool>,
-    positives: Vec<Vec<f64>>,
+    positives: PointIndex,
     scaled: Vec<f64>,
 }
 
@@ -43,7 +44,7 @@ impl LabelledSet {
             bounds,
             rows: Vec::new(),
             labels: Vec::new(),
-            positives: Vec::new(),
+            positives: PointIndex::new(),
         })
     }
 
@@ -81,7 +82,7 @@ impl LabelledSet {
 
     /// The raw positive states.
     pub fn positives(&self) -> &[Vec<f64>] {
-        &self.positives
+        self.positives.points()
     }
 
     /// Features and label of example `i`.
@@ -127,15 +128,8 @@ impl LabelledSet {
     }
 
     /// Whether `state` lies within Euclidean distance `d` (raw state) of a positive example.
-    pub fn near_positive(&self, state: &[f64], d: f64) -> bool {
-        let d2 = d * d;
-        self.positives.iter().any(|p| {
-            p.iter()
-                .zip(state)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                <= d2
-        })
+    pub fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
+        self.positives.any_within(state, d)
     }
 }
 

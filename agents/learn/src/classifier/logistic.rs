@@ -93,6 +93,11 @@ impl LogisticClassifier {
         &self.set.data
     }
 
+    /// Whether `state` lies within `d` (raw state) of a positive example.
+    pub fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
+        self.set.data.near_positive(state, d)
+    }
+
     /// Runs `n` sweeps over the data.
     pub fn sweep(&mut self, n: u32) {
         let (fp, fn_) = self.set.data.fractions();

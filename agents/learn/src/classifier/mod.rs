@@ -8,6 +8,7 @@ mod eval;
 mod learner;
 mod linear;
 mod logistic;
+mod near;
 mod svm;
 mod weighting;
 
@@ -15,6 +16,7 @@ pub use data::LabelledSet;
 pub use eval::{ClassifierError, accepts, score};
 pub use learner::{ConvergenceTest, InitiationClassifier, mean_abs_change};
 pub use logistic::{LogisticClassifier, LogisticConfig, sigmoid};
+pub use near::PointIndex;
 pub use svm::{SvmClassifier, SvmConfig};
 pub use weighting::ClassWeighting;
 

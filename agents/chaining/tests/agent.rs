@@ -1,0 +1,172 @@
+//! The skill-chaining agent on a real Pinball table: the life of an option (creation on the
+//! first goal, gestation, admission, initiation learning, convergence into a target event),
+//! the tree rules (b_max, parents, exclusions), determinism, and options given to a new agent.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use skillbus_bus::Env;
+use skillbus_chaining::{ChainingAgent, ChainingConfig, Stage, Target};
+use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
+
+fn table(name: &str, seed: u64) -> Pinball {
+    Pinball::new(
+        PinballConfig::builtin(name).unwrap(),
+        PinballOptions {
+            seed,
+            ..PinballOptions::default()
+        },
+    )
+}
+
+fn config() -> ChainingConfig {
+    let mut c = ChainingConfig::pinball();
+    c.tree.gestation = 3;
+    c.task.max_steps = 3000;
+    c
+}
+
+/// Runs `episodes` episodes; returns the per-episode (return, steps, reached the goal).
+fn run(agent: &mut ChainingAgent, env: &mut Pinball, episodes: usize) -> Vec<(f64, u64, bool)> {
+    (0..episodes)
+        .map(|_| {
+            let r = agent.episode(env, None, false).unwrap();
+            // The goal gives +10 000; no episode without it gets near that.
+            (
+                r.record.ret,
+                r.record.steps,
+                r.record.ret > 0.0 && r.record.steps < 3000,
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn an_option_is_created_at_the_first_goal_gestates_and_is_admitted() {
+    let mut env = table("simple", 3);
+    let cfg = config();
+    let mut agent = ChainingAgent::new(env.spec(), cfg, 3).unwrap();
+    let mut created_at = None;
+    for e in 0..40u64 {
+        let r = agent.episode(&mut env, None, false).unwrap();
+        if created_at.is_none() && !agent.tree().nodes.is_empty() {
+            created_at = Some(e);
+            assert_eq!(r.changes.created, vec![0]);
+            let root = &agent.tree().nodes[0];
+            assert_eq!((root.event, root.parent, root.created), (0, None, e));
+            assert!(root.gestating());
+        }
+        if let Some(c) = created_at {
+            let root = &agent.tree().nodes[0];
+            let admitted = e >= c + u64::from(cfg.tree.gestation) - 1;
+            assert_eq!(!root.gestating(), admitted, "episode {e}, created {c}");
+            if e == c + u64::from(cfg.tree.gestation) - 1 {
+                assert!(r.changes.admitted.contains(&0));
+                let q0 = root.initial_value.unwrap();
+                // Admitted with Q(s, o) = the value it was given, everywhere.
+                let s = [0.5, 0.5, 0.0, 0.0];
+                let slot = agent.options().action_of(0).unwrap().unwrap();
+                assert_eq!(slot, 5, "the first option is the sixth task action");
+                let q = agent.options().task().q().weights(slot)[0];
+                assert!((q - q0).abs() < 1e-9, "{q} vs {q0} at {s:?}");
+            }
+        }
+    }
+    let c = created_at.expect("the table is solved within 40 episodes");
+    let root = &agent.tree().nodes[0];
+    assert!(root.executions > 0, "the admitted option was never tried");
+    assert!(root.successes <= root.executions);
+    assert!(c < 20);
+}
+
+#[test]
+fn the_tree_keeps_its_rules() {
+    let mut env = table("simple", 5);
+    let mut cfg = config();
+    cfg.tree.max_branching = Some(2);
+    let mut agent = ChainingAgent::new(env.spec(), cfg, 5).unwrap();
+    run(&mut agent, &mut env, 80);
+    let tree = agent.tree();
+    assert!(!tree.nodes.is_empty());
+    for (e, event) in tree.events.iter().enumerate() {
+        assert!(
+            event.options.len() <= 2,
+            "event {e} has {} options",
+            event.options.len()
+        );
+        if let Target::Initiation(owner) = event.target {
+            assert!(
+                tree.nodes[owner].converged(),
+                "event of an unconverged option"
+            );
+        }
+    }
+    for (i, n) in tree.nodes.iter().enumerate() {
+        assert!(tree.events[n.event].options.contains(&i));
+        let links = agent.options().links(i).unwrap();
+        assert_eq!(links.target, n.parent);
+        if let Some(p) = n.parent {
+            assert!(p < i, "parents come first");
+            assert!(
+                matches!(tree.nodes[p].stage, Stage::Converged { episode } if episode <= n.created)
+            );
+            // Never overlapping the parent or its ancestors.
+            assert!(links.excluded.contains(&p));
+            for a in tree.ancestors(p) {
+                assert!(links.excluded.contains(&a));
+            }
+        }
+        // Older siblings are excluded too.
+        for &sib in tree.events[n.event].options.iter().filter(|&&s| s < i) {
+            assert!(links.excluded.contains(&sib));
+        }
+        if let Stage::Converged { .. } = n.stage {
+            assert!(n.positives > 0);
+            assert!(
+                tree.events
+                    .iter()
+                    .any(|e| e.target == Target::Initiation(i))
+            );
+        }
+    }
+}
+
+#[test]
+fn runs_are_reproducible_from_the_seed() {
+    let go = |seed| {
+        let mut env = table("simple", seed);
+        let mut agent = ChainingAgent::new(env.spec(), config(), seed).unwrap();
+        run(&mut agent, &mut env, 25)
+    };
+    assert_eq!(go(7), go(7));
+    assert_ne!(go(7), go(8));
+}
+
+#[test]
+fn given_options_are_used_but_not_added_to() {
+    let mut env = table("simple", 1);
+    let mut agent = ChainingAgent::new(env.spec(), config(), 1).unwrap();
+    run(&mut agent, &mut env, 60);
+    let nodes = agent.tree().nodes.len();
+    let admitted: Vec<usize> = (0..nodes)
+        .filter(|&i| agent.options().action_of(i).unwrap().is_some())
+        .collect();
+    assert!(!admitted.is_empty(), "nothing learned to give");
+    let learned = agent.into_options();
+    let mut cfg = config();
+    cfg.tree.discover = false;
+    let mut env = table("simple", 2);
+    let mut given = ChainingAgent::with_options(env.spec(), cfg, 2, learned).unwrap();
+    assert_eq!(given.options().task().actions(), 5 + admitted.len());
+    for &i in &admitted {
+        let q0 = given.tree().nodes[i].initial_value.unwrap();
+        let a = given.options().action_of(i).unwrap().unwrap();
+        assert!((given.options().task().q().weights(a)[0] - q0).abs() < 1e-9);
+    }
+    let mut used = 0;
+    for _ in 0..20 {
+        let r = given.episode(&mut env, None, false).unwrap();
+        assert!(r.changes.created.is_empty() && r.changes.admitted.is_empty());
+        used += r.record.options_used.iter().map(|(_, n)| n).sum::<u32>();
+    }
+    assert_eq!(given.tree().nodes.len(), nodes);
+    assert!(used > 0, "the given options were never executed");
+}
