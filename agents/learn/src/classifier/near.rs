@@ -80,7 +80,7 @@ impl PointIndex {
 
     /// Whether a point lies within Euclidean distance `d` of `state` (inclusive).
     pub fn any_within(&mut self, state: &[f64], d: f64) -> bool {
-        if self.points.is_empty() || !(d >= 0.0) {
+        if self.points.is_empty() || d.is_nan() || d < 0.0 {
             return false;
         }
         // A usable cell side: d itself, unless it is 0 or so small the cells overflow.
