@@ -1,7 +1,7 @@
 //! "Is any stored point within distance d of this state?" in about constant time: a hash grid
-//! over the first (up to) four coordinates with cells of side d, so a query looks at the 3^k
-//! cells around the state and measures the full Euclidean distance only to the points in them.
-//! The grid is rebuilt when a query asks for another d.
+//! over the first (up to) four coordinates with cells of side 2d, so the ball of radius d around
+//! a state meets at most 2^k cells, and the full Euclidean distance is measured only to the
+//! points in them. The grid is rebuilt when a query asks for another d.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -9,33 +9,37 @@ use std::hash::{BuildHasherDefault, Hasher};
 /// Coordinates indexed.
 const DIMS: usize = 4;
 
-type Cell = [i64; DIMS];
+/// A cell's coordinates mixed into one key. Two cells may share a key; that only merges their
+/// buckets (every candidate's distance is measured), never loses a point.
+fn key(cell: &[i64; DIMS]) -> u64 {
+    cell.iter().fold(0x9e37_79b9_7f4a_7c15_u64, |h, &c| {
+        (h.rotate_left(21) ^ (c as u64)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95)
+    })
+}
 
-/// A multiply–rotate hasher for cell keys (the default SipHash dominated the query time).
+/// Passes the already mixed key through (the default SipHash dominated the query time).
 #[derive(Debug, Clone, Copy, Default)]
-struct CellHasher(u64);
+struct KeyHasher(u64);
 
-impl Hasher for CellHasher {
+impl Hasher for KeyHasher {
     fn finish(&self) -> u64 {
         self.0
     }
 
     fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
+        for chunk in bytes.chunks(8) {
+            let mut b = [0u8; 8];
+            b[..chunk.len()].copy_from_slice(chunk);
+            self.write_u64(u64::from_le_bytes(b));
         }
     }
 
-    fn write_i64(&mut self, v: i64) {
-        self.write_u64(v as u64);
-    }
-
     fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        self.0 ^= v;
     }
 }
 
-type Grid = HashMap<Cell, Vec<u32>, BuildHasherDefault<CellHasher>>;
+type Grid = HashMap<u64, Vec<u32>, BuildHasherDefault<KeyHasher>>;
 
 /// Points with a neighbourhood query (see the module docs).
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -45,7 +49,16 @@ pub struct PointIndex {
     grid: Option<(f64, Grid)>,
 }
 
-fn cell(p: &[f64], side: f64) -> Cell {
+/// The cell of `p` shifted by `offset` in every coordinate.
+fn cell_offset(p: &[f64], offset: f64, side: f64) -> [i64; DIMS] {
+    let mut c = [0; DIMS];
+    for (k, x) in c.iter_mut().zip(p) {
+        *k = ((x + offset) / side).floor() as i64;
+    }
+    c
+}
+
+fn cell(p: &[f64], side: f64) -> [i64; DIMS] {
     let mut c = [0; DIMS];
     for (k, x) in c.iter_mut().zip(p) {
         *k = (x / side).floor() as i64;
@@ -73,7 +86,7 @@ impl PointIndex {
     pub fn push(&mut self, point: Vec<f64>) {
         let i = self.points.len() as u32;
         if let Some((side, grid)) = &mut self.grid {
-            grid.entry(cell(&point, *side)).or_default().push(i);
+            grid.entry(key(&cell(&point, *side))).or_default().push(i);
         }
         self.points.push(point);
     }
@@ -83,30 +96,33 @@ impl PointIndex {
         if self.points.is_empty() || d.is_nan() || d < 0.0 {
             return false;
         }
-        // A usable cell side: d itself, unless it is 0 or so small the cells overflow.
-        let side = if d > 1e-9 { d } else { 1e-9 };
+        // Cells of side 2d, unless d is 0 or so small the cell indices would overflow.
+        let side = 2.0 * d.max(1e-9);
         if self.grid.as_ref().is_none_or(|(s, _)| *s != side) {
             let mut grid = Grid::default();
             for (i, p) in self.points.iter().enumerate() {
-                grid.entry(cell(p, side)).or_default().push(i as u32);
+                grid.entry(key(&cell(p, side))).or_default().push(i as u32);
             }
             self.grid = Some((side, grid));
         }
         let Some((_, grid)) = &self.grid else {
             return false;
         };
-        let centre = cell(state, side);
         let dims = state.len().min(DIMS);
+        let (lo, hi) = (cell_offset(state, -d, side), cell_offset(state, d, side));
         let d2 = d * d;
-        // Every offset in {-1, 0, 1}^dims, as a base-3 counter.
-        for code in 0..3usize.pow(dims as u32) {
-            let mut key = centre;
-            let mut rest = code;
-            for k in key.iter_mut().take(dims) {
-                *k += (rest % 3) as i64 - 1;
-                rest /= 3;
+        // Each coordinate's interval [x − d, x + d] lies in cell lo or hi (hi ≤ lo + 1).
+        for bits in 0..1usize << dims {
+            if (0..dims).any(|k| bits >> k & 1 == 1 && hi[k] == lo[k]) {
+                continue;
             }
-            let Some(ids) = grid.get(&key) else {
+            let mut at = lo;
+            for (k, c) in at.iter_mut().enumerate().take(dims) {
+                if bits >> k & 1 == 1 {
+                    *c = hi[k];
+                }
+            }
+            let Some(ids) = grid.get(&key(&at)) else {
                 continue;
             };
             for &i in ids {
