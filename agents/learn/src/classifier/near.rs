@@ -111,29 +111,32 @@ impl PointIndex {
         let dims = state.len().min(DIMS);
         let (lo, hi) = (cell_offset(state, -d, side), cell_offset(state, d, side));
         let d2 = d * d;
-        // Each coordinate's interval [x − d, x + d] lies in cell lo or hi (hi ≤ lo + 1).
-        for bits in 0..1usize << dims {
-            if (0..dims).any(|k| bits >> k & 1 == 1 && hi[k] == lo[k]) {
-                continue;
-            }
-            let mut at = lo;
-            for (k, c) in at.iter_mut().enumerate().take(dims) {
-                if bits >> k & 1 == 1 {
-                    *c = hi[k];
+        // Each coordinate's interval [x − d, x + d] lies in cells lo..=hi: two at most, three
+        // when rounding puts x ± d just across a cell edge. Visit them all, odometer style.
+        let mut at = lo;
+        loop {
+            if let Some(ids) = grid.get(&key(&at)) {
+                for &i in ids {
+                    let p = &self.points[i as usize];
+                    let dist2: f64 = p.iter().zip(state).map(|(a, b)| (a - b) * (a - b)).sum();
+                    if dist2 <= d2 {
+                        return true;
+                    }
                 }
             }
-            let Some(ids) = grid.get(&key(&at)) else {
-                continue;
-            };
-            for &i in ids {
-                let p = &self.points[i as usize];
-                let dist2: f64 = p.iter().zip(state).map(|(a, b)| (a - b) * (a - b)).sum();
-                if dist2 <= d2 {
-                    return true;
+            let mut k = 0;
+            loop {
+                if k == dims {
+                    return false;
                 }
+                if at[k] < hi[k] {
+                    at[k] += 1;
+                    break;
+                }
+                at[k] = lo[k];
+                k += 1;
             }
         }
-        false
     }
 }
 
@@ -162,6 +165,34 @@ mod tests {
             // Points added after the grid was built are found too.
             index.push(queries[0].clone());
             prop_assert!(index.any_within(&queries[0], d));
+        }
+    }
+
+    #[test]
+    fn lattice_points_on_cell_edges() {
+        // 0.3 - 0.1 rounds below 0.2 while 0.3 + 0.1 = 0.4 exactly: three cells per axis.
+        let points: Vec<Vec<f64>> = (0..=50)
+            .flat_map(|i| (0..=50).map(move |j| vec![f64::from(i) / 50.0, f64::from(j) / 50.0]))
+            .filter(|p| (p[0] * 7.0 + p[1] * 3.0) % 1.0 < 0.3)
+            .collect();
+        let mut index = PointIndex::new();
+        for p in &points {
+            index.push(p.clone());
+        }
+        for i in 0..=50 {
+            for j in 0..=50 {
+                let q = [f64::from(i) / 50.0 + 0.005, f64::from(j) / 50.0];
+                for d in [0.1, 0.02, 0.3] {
+                    let scan = points.iter().any(|p| {
+                        p.iter()
+                            .zip(&q)
+                            .map(|(a, b)| (a - b) * (a - b))
+                            .sum::<f64>()
+                            <= d * d
+                    });
+                    assert_eq!(index.any_within(&q, d), scan, "{q:?} {d}");
+                }
+            }
         }
     }
 
