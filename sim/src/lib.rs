@@ -4,6 +4,7 @@
 //! Playroom of chapter 4 with its task features and abstraction library. Simulators do no I/O besides
 //! reading configuration files; their steps are deterministic and never fail for valid input.
 
+mod episode;
 pub mod pinball;
 pub mod playroom;
 

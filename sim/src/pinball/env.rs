@@ -1,5 +1,6 @@
 //! Pinball as a [`skillbus_bus::Env`]: options, spec, episodes, rewards and step cap.
 
+use crate::episode::EpisodeClock;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, Observation, Transition, VarSpec};
@@ -23,14 +24,6 @@ pub struct PinballOptions {
     pub max_steps: Option<u64>,
 }
 
-/// Where the environment is between calls.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Phase {
-    NotReset,
-    Running,
-    Over,
-}
-
 /// The Pinball domain (seed §3.3) with the reference physics of DESIGN.md §6.
 ///
 /// State `[x, y, ẋ, ẏ]`; actions `+x`, `+y`, `-x`, `-y`, `none` (indices 0–4); reward −1 for
@@ -50,11 +43,7 @@ pub struct Pinball {
     spec: EnvSpec,
     rng: ChaCha8Rng,
     ball: Ball,
-    phase: Phase,
-    /// Episode counter: the last reset's episode number (`None` before the first reset).
-    episode: Option<u64>,
-    /// Steps taken in the current episode.
-    t: u64,
+    clock: EpisodeClock,
 }
 
 impl Pinball {
@@ -67,9 +56,7 @@ impl Pinball {
             spec,
             rng: ChaCha8Rng::seed_from_u64(options.seed),
             ball: Ball::default(),
-            phase: Phase::NotReset,
-            episode: None,
-            t: 0,
+            clock: EpisodeClock::new(options.max_steps),
             config,
             options,
         }
@@ -92,13 +79,13 @@ impl Pinball {
 
     /// Steps taken in the current episode.
     pub fn t(&self) -> u64 {
-        self.t
+        self.clock.t()
     }
 
     /// Starts a new episode from a given state instead of a start point (for tests and
     /// demonstrations). The state is used as given.
     pub fn reset_to(&mut self, state: [f64; 4]) -> Observation {
-        let episode = self.next_episode();
+        let episode = self.clock.begin();
         self.ball = Ball::from_array(state);
         Observation {
             episode,
@@ -117,14 +104,6 @@ impl Pinball {
             None => self.rng.random_range(0..n),
         };
         index as usize
-    }
-
-    fn next_episode(&mut self) -> u64 {
-        let episode = self.episode.map_or(0, |e| e + 1);
-        self.episode = Some(episode);
-        self.t = 0;
-        self.phase = Phase::Running;
-        episode
     }
 }
 
@@ -183,24 +162,10 @@ impl Env for Pinball {
                 "{action:?} is not a Pinball action"
             )));
         };
-        let episode = match (self.phase, self.episode) {
-            (Phase::Running, Some(e)) => e,
-            (Phase::Over, Some(e)) => {
-                return Err(EnvError::EpisodeOver {
-                    episode: e,
-                    t: self.t,
-                });
-            }
-            _ => return Err(EnvError::NotReset),
-        };
+        let episode = self.clock.running()?;
         let state = self.ball.to_array();
         let terminal = physics::step(&self.table, self.options.rules, &mut self.ball, thrust);
-        let t = self.t;
-        self.t += 1;
-        let truncated = !terminal && self.options.max_steps.is_some_and(|m| self.t >= m);
-        if terminal || truncated {
-            self.phase = Phase::Over;
-        }
+        let (t, truncated) = self.clock.step(terminal);
         Ok(Transition {
             episode,
             t,

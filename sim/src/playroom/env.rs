@@ -1,5 +1,6 @@
 //! The Continuous Playroom as a [`skillbus_bus::Env`]: options, spec, episodes and drawing.
 
+use crate::episode::EpisodeClock;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, Geometry, Observation, Transition, VarSpec};
@@ -23,13 +24,6 @@ pub struct PlayroomOptions {
     pub max_steps: Option<u64>,
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Phase {
-    NotReset,
-    Running,
-    Over,
-}
-
 /// The Continuous Playroom (seed §4.2).
 ///
 /// State: the 20 variables of [`super::state`]; actions: the 13 of [`super::rules`]; reward −1
@@ -45,9 +39,7 @@ pub struct Playroom {
     spec: EnvSpec,
     rng: ChaCha8Rng,
     room: Room,
-    phase: Phase,
-    episode: Option<u64>,
-    t: u64,
+    clock: EpisodeClock,
     last_event: Option<Event>,
 }
 
@@ -65,9 +57,7 @@ impl Playroom {
             spec: spec(&options),
             rng: ChaCha8Rng::seed_from_u64(options.seed),
             room,
-            phase: Phase::NotReset,
-            episode: None,
-            t: 0,
+            clock: EpisodeClock::new(options.max_steps),
             last_event: None,
             options,
         }
@@ -89,7 +79,7 @@ impl Playroom {
 
     /// Steps taken in the current episode.
     pub fn t(&self) -> u64 {
-        self.t
+        self.clock.t()
     }
 
     /// What the last step did (`None` right after a reset).
@@ -104,10 +94,7 @@ impl Playroom {
 
     /// Starts a new episode in a given room (for tests and demonstrations), used as given.
     pub fn reset_to(&mut self, room: Room) -> Observation {
-        let episode = self.episode.map_or(0, |e| e + 1);
-        self.episode = Some(episode);
-        self.t = 0;
-        self.phase = Phase::Running;
+        let episode = self.clock.begin();
         self.last_event = None;
         self.room = room;
         Observation {
@@ -178,26 +165,12 @@ impl Env for Playroom {
                 "{action:?} is not a Playroom action"
             )));
         };
-        let episode = match (self.phase, self.episode) {
-            (Phase::Running, Some(e)) => e,
-            (Phase::Over, Some(e)) => {
-                return Err(EnvError::EpisodeOver {
-                    episode: e,
-                    t: self.t,
-                });
-            }
-            _ => return Err(EnvError::NotReset),
-        };
+        let episode = self.clock.running()?;
         let state = self.room.to_state();
         let event = apply(&mut self.room, play);
         self.last_event = Some(event);
-        let t = self.t;
-        self.t += 1;
         let terminal = event.terminal();
-        let truncated = !terminal && self.options.max_steps.is_some_and(|m| self.t >= m);
-        if terminal || truncated {
-            self.phase = Phase::Over;
-        }
+        let (t, truncated) = self.clock.step(terminal);
         Ok(Transition {
             episode,
             t,
