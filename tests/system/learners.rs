@@ -115,3 +115,51 @@ fn pinball_flat_experiment_writes_csv_and_figures() {
     let from_alone: Vec<&str> = alone.lines().skip(1).collect();
     assert_eq!(from_alone, from_all);
 }
+
+#[test]
+fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("chain");
+    let args: Vec<String> = [
+        "experiment",
+        "pinball-chaining",
+        "--runs",
+        "2",
+        "--episodes",
+        "4",
+        "--prelearn",
+        "4",
+        "--max-steps",
+        "1500",
+        "--gestation",
+        "1",
+        "--quiet",
+        "--out",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain([out.display().to_string()])
+    .collect();
+    let mut p = Proc::spawn("experiment-chaining", &args, &[]);
+    assert!(
+        p.wait_exit(Duration::from_secs(300)).success(),
+        "{}",
+        p.seen.join("\n")
+    );
+    for (condition, runs) in [("flat", 2), ("chaining", 2), ("given", 2)] {
+        let csv = std::fs::read_to_string(out.join(format!("{condition}.csv"))).unwrap();
+        assert_eq!(csv.lines().count(), 1 + runs * 4, "{condition}: {csv}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 3 * 4, "{summary}");
+    let tests = std::fs::read_to_string(out.join("tests.csv")).unwrap();
+    assert!(tests.starts_with("window,a,b,"), "{tests}");
+    for fig in ["learning-curves.png", "trajectory.png"] {
+        assert!(out.join(fig).metadata().unwrap().len() > 1000, "{fig}");
+    }
+    assert!(
+        p.seen.iter().any(|l| l.starts_with("wall time")),
+        "{:?}",
+        p.seen
+    );
+}

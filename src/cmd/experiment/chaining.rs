@@ -25,9 +25,8 @@ use skillbus_learn::{FlatConfig, FlatLearner};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 use super::super::chaining_args::ChainingArgs;
-use super::super::sim::RulesArg;
 use super::chaining_figures::{Sample, draw_sample};
-use super::{HarnessArgs, write_results};
+use super::{HarnessArgs, TableArgs, write_results};
 
 /// The experiment's conditions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -41,12 +40,8 @@ pub enum Which {
 pub struct PinballChainingArgs {
     #[command(flatten)]
     pub harness: HarnessArgs,
-    /// Pinball configuration file, or a built-in name (`hard-two` is the seed's second
-    /// instance, with `--preset second`).
-    #[arg(long, default_value = "simple")]
-    pub config: String,
-    #[arg(long, value_enum, default_value = "java")]
-    pub rules: RulesArg,
+    #[command(flatten)]
+    pub table: TableArgs,
     #[command(flatten)]
     pub chaining: ChainingArgs,
     /// Episodes of skill chaining that produce the given options.
@@ -119,13 +114,11 @@ fn chain(
 }
 
 pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
-    let table = PinballConfig::resolve(&a.config)
-        .with_context(|| format!("loading Pinball configuration {}", a.config))?;
+    let (table, rules) = a.table.load()?;
     let cfg = a.chaining.config()?;
     if a.conditions.is_empty() {
         bail!("no conditions to run");
     }
-    let rules: Rules = a.rules.into();
     let sample_run = a.harness.run.unwrap_or(0);
     let sample: Mutex<Option<Sample>> = Mutex::new(None);
     // The given condition reuses what each chaining run ends with when that is what it would

@@ -3,34 +3,28 @@
 
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
 use skillbus_learn::FlatLearner;
 use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, run_experiment};
-use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
+use skillbus_sim::pinball::{Pinball, PinballOptions};
 
 use super::super::agent::FlatLearnerArgs;
-use super::super::sim::RulesArg;
-use super::{HarnessArgs, write_results};
+use super::{HarnessArgs, TableArgs, write_results};
 
 #[derive(Debug, Args)]
 pub struct PinballFlatArgs {
     #[command(flatten)]
     pub harness: HarnessArgs,
-    /// Pinball configuration file, or a built-in name.
-    #[arg(long, default_value = "simple")]
-    pub config: String,
-    #[arg(long, value_enum, default_value = "java")]
-    pub rules: RulesArg,
+    #[command(flatten)]
+    pub table: TableArgs,
     #[command(flatten)]
     pub learner: FlatLearnerArgs,
 }
 
 pub fn pinball_flat(a: PinballFlatArgs) -> Result<()> {
-    let table = PinballConfig::resolve(&a.config)
-        .with_context(|| format!("loading Pinball configuration {}", a.config))?;
+    let (table, rules) = a.table.load()?;
     let flat = a.learner.config();
-    let rules = a.rules.into();
     let condition = Condition::from_fn(
         "flat",
         |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {

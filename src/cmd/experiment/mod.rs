@@ -10,6 +10,9 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use skillbus_learn::harness::{ConditionResult, ExperimentResult, HarnessConfig, Progress};
+use skillbus_sim::pinball::{PinballConfig, Rules};
+
+use super::sim::RulesArg;
 
 #[derive(Debug, Subcommand)]
 pub enum ExperimentCommand {
@@ -44,6 +47,25 @@ pub struct HarnessArgs {
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Which Pinball table, under which rules: shared by the Pinball experiments.
+#[derive(Debug, Args)]
+pub struct TableArgs {
+    /// Pinball configuration file, or a built-in name (`hard-two` is the seed's second
+    /// instance).
+    #[arg(long, default_value = "simple")]
+    pub config: String,
+    #[arg(long, value_enum, default_value = "java")]
+    pub rules: RulesArg,
+}
+
+impl TableArgs {
+    fn load(&self) -> Result<(PinballConfig, Rules)> {
+        let table = PinballConfig::resolve(&self.config)
+            .with_context(|| format!("loading Pinball configuration {}", self.config))?;
+        Ok((table, self.rules.into()))
+    }
 }
 
 impl HarnessArgs {
