@@ -136,6 +136,19 @@ impl AbstractionMap {
         })
     }
 
+    /// Whether σ draws random values (a `Random` feature, gated or not): then two encodings of
+    /// one state differ, and the map's RNG advances with each.
+    pub fn is_random(&self) -> bool {
+        fn random(f: &Feature) -> bool {
+            match f {
+                Feature::Random => true,
+                Feature::Gated { inner, .. } => random(inner),
+                Feature::Var(_) | Feature::Diff(..) => false,
+            }
+        }
+        self.features.iter().any(random)
+    }
+
     pub fn name(&self) -> &str {
         &self.name
     }

@@ -180,6 +180,13 @@ pub struct OptionAgent {
     init_now: Vec<bool>,
     phi: Vec<f64>,
     phi_next: Vec<f64>,
+    /// Per slot, the first slot with the same deterministic abstraction: options in one group
+    /// share φ(s) and φ(s′) each step instead of encoding them again.
+    group: Vec<usize>,
+    /// Per group representative: φ(s), φ(s′), and how many of the two are current (0–2).
+    shared_phi: Vec<Vec<f64>>,
+    shared_next: Vec<Vec<f64>>,
+    shared_have: Vec<u8>,
 }
 
 impl OptionAgent {
@@ -203,6 +210,10 @@ impl OptionAgent {
             init_now: Vec::new(),
             phi: vec![0.0; f],
             phi_next: vec![0.0; f],
+            group: Vec::new(),
+            shared_phi: Vec::new(),
+            shared_next: Vec::new(),
+            shared_have: Vec::new(),
         }
     }
 
@@ -249,6 +260,21 @@ impl OptionAgent {
 
     /// Adds a gestating option (learns off-policy, not executable); returns its slot.
     pub fn add_option(&mut self, option: SkillOption) -> usize {
+        let map = option.policy().abstraction();
+        let index = self.slots.len();
+        let group = if map.is_random() {
+            index
+        } else {
+            self.slots
+                .iter()
+                .position(|s| s.option.policy().abstraction() == map)
+                .map_or(index, |j| self.group[j])
+        };
+        let f = option.policy().q().features();
+        self.group.push(group);
+        self.shared_phi.push(vec![0.0; f]);
+        self.shared_next.push(vec![0.0; f]);
+        self.shared_have.push(0);
         self.slots.push(Slot {
             option,
             action: None,
@@ -453,14 +479,32 @@ impl OptionAgent {
         // whose set contains s learns its policy off-policy from this transition (seed §3.3.1:
         // updates outside it are ignored).
         self.refresh_initiation(next_state)?;
+        self.shared_have.iter_mut().for_each(|h| *h = 0);
         for i in 0..self.slots.len() {
             if Some(i) != running && self.init_before[i] {
                 let triggered = self.target_fired(i, next_state, terminal)?;
+                let absorbing = triggered || terminal;
+                let g = self.group[i];
+                if self.shared_have[g] == 0 {
+                    self.slots[g]
+                        .option
+                        .policy_mut()
+                        .encode_into(&s, &mut self.shared_phi[g])?;
+                    self.shared_have[g] = 1;
+                }
+                if !absorbing && self.shared_have[g] < 2 {
+                    self.slots[g]
+                        .option
+                        .policy_mut()
+                        .encode_into(next_state, &mut self.shared_next[g])?;
+                    self.shared_have[g] = 2;
+                }
                 let option = &mut self.slots[i].option;
                 let r_o = option.reward(reward, triggered);
+                let next = (!absorbing).then_some(&self.shared_next[g][..]);
                 option
                     .policy_mut()
-                    .learn(&s, a, r_o, next_state, triggered || terminal)?;
+                    .learn_encoded(&self.shared_phi[g], next, a, r_o, 1)?;
             }
         }
         if self.cfg.intra_option_values {

@@ -9,7 +9,7 @@ use skillbus_bus::msg::LinearPolicy;
 use crate::abstraction::AbstractionMap;
 use crate::basis::Basis;
 use crate::encoder::StateEncoder;
-use crate::error::{LearnError, check_range};
+use crate::error::{LearnError, check_len, check_range};
 use crate::fourier::FourierBasis;
 use crate::qfunction::QFunction;
 use crate::td::{discount, epsilon_greedy, greedy};
@@ -163,34 +163,84 @@ impl OptionPolicy {
         next_state: &[f64],
         terminal: bool,
     ) -> Result<bool, LearnError> {
+        if self.map.local(action).is_none() {
+            return Ok(false);
+        }
+        let mut phi = std::mem::take(&mut self.phi);
+        let mut phi_next = std::mem::take(&mut self.phi_next);
+        let encoded = self.encode_into(state, &mut phi).and_then(|()| {
+            if terminal {
+                Ok(())
+            } else {
+                self.encode_into(next_state, &mut phi_next)
+            }
+        });
+        let learned = encoded.and_then(|()| {
+            self.learn_encoded(
+                &phi,
+                (!terminal).then_some(&phi_next[..]),
+                action,
+                reward,
+                duration,
+            )
+        });
+        self.phi = phi;
+        self.phi_next = phi_next;
+        learned
+    }
+
+    /// φ(state) over this policy's abstraction and basis into `out` (`out.len()` = number of
+    /// features). Encoding advances the RNG only for random features.
+    ///
+    /// # Errors
+    /// A bad state.
+    pub fn encode_into(&mut self, state: &[f64], out: &mut [f64]) -> Result<(), LearnError> {
+        self.encoder.encode_into(state, out, &mut self.rng)
+    }
+
+    /// [`learn_smdp`](Self::learn_smdp) from features already computed by
+    /// [`encode_into`](Self::encode_into) (this policy's or an identical deterministic
+    /// abstraction's): φ(s), and φ(s′) unless the transition is terminal.
+    ///
+    /// # Errors
+    /// A non-finite reward, or feature vectors of the wrong length.
+    pub fn learn_encoded(
+        &mut self,
+        phi: &[f64],
+        phi_next: Option<&[f64]>,
+        action: u32,
+        reward: f64,
+        duration: u32,
+    ) -> Result<bool, LearnError> {
         let Some(local) = self.map.local(action) else {
             return Ok(false);
         };
         if !reward.is_finite() {
             return Err(LearnError::NonFinite { what: "reward" });
         }
-        self.encoder
-            .encode_into(state, &mut self.phi, &mut self.rng)?;
-        let bootstrap = if terminal {
-            0.0
-        } else {
-            self.encoder
-                .encode_into(next_state, &mut self.phi_next, &mut self.rng)?;
-            self.q.values_into(&self.phi_next, &mut self.values);
-            let max = self
-                .values
-                .iter()
-                .copied()
-                .fold(f64::NEG_INFINITY, f64::max);
-            discount(self.cfg.gamma, duration) * max
+        let f = self.steps.len();
+        for v in std::iter::once(phi).chain(phi_next) {
+            check_len("features", v.len(), f)?;
+        }
+        let bootstrap = match phi_next {
+            None => 0.0,
+            Some(next) => {
+                self.q.values_into(next, &mut self.values);
+                let max = self
+                    .values
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max);
+                discount(self.cfg.gamma, duration) * max
+            }
         };
-        let delta = reward + bootstrap - self.q.value(local, &self.phi);
+        let delta = reward + bootstrap - self.q.value(local, phi);
         for ((w, &s), &p) in self
             .q
             .weights_mut(local)
             .iter_mut()
             .zip(&self.steps)
-            .zip(&self.phi)
+            .zip(phi)
         {
             *w += delta * s * p;
         }
@@ -230,6 +280,28 @@ mod tests {
             1,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn learning_from_shared_features_is_the_same_update() {
+        let (mut a, mut b) = (policy(), policy());
+        let steps = [
+            ([0.1, 0.0], 2, -1.0, [0.3, 0.0], false),
+            ([0.3, 0.0], 0, -5.0, [0.6, 0.0], false),
+            ([0.6, 0.0], 2, 10.0, [0.9, 0.0], true),
+        ];
+        let (mut phi, mut next) = (vec![0.0; 2], vec![0.0; 2]);
+        for (s, act, r, s2, terminal) in steps {
+            assert!(a.learn(&s, act, r, &s2, terminal).unwrap());
+            b.encode_into(&s, &mut phi).unwrap();
+            b.encode_into(&s2, &mut next).unwrap();
+            let n = (!terminal).then_some(&next[..]);
+            assert!(b.learn_encoded(&phi, n, act, r, 1).unwrap());
+        }
+        assert_eq!(a.q().weights(0), b.q().weights(0));
+        assert_eq!(a.q().weights(1), b.q().weights(1));
+        assert!(b.learn_encoded(&phi[..1], None, 0, 1.0, 1).is_err());
+        assert!(!b.learn_encoded(&phi, None, 1, 1.0, 1).unwrap(), "not in τ");
     }
 
     #[test]
