@@ -10,14 +10,15 @@ use skillbus_bus::msg::{
     Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, StateFeature,
 };
 use skillbus_learn::InitiationClassifier;
+use skillbus_learn::flat::sarsa_agent;
 use skillbus_learn::options::{
     Choice, EpisodeEnd, OptionAgent, OptionAgentConfig, OptionEnd, OptionLinks, OptionPolicy,
     OptionPolicyConfig, SkillOption,
 };
 use skillbus_learn::td::TraceKind;
 use skillbus_learn::{
-    AbstractionMap, Agent, ConvergenceTest, FourierBasis, LogisticClassifier, LogisticConfig,
-    TdConfig,
+    AbstractionMap, Agent, ConvergenceTest, FlatConfig, FourierBasis, LogisticClassifier,
+    LogisticConfig,
 };
 
 use crate::config::ChainingConfig;
@@ -479,7 +480,7 @@ impl ChainingAgent {
     }
 }
 
-/// The task-level agent: Sarsa over a full Fourier basis of the state.
+/// The task-level agent: Sarsa over a full Fourier basis of the state (the flat learner's).
 fn task_agent(
     cfg: &ChainingConfig,
     bounds: Vec<(f64, f64)>,
@@ -487,14 +488,14 @@ fn task_agent(
     seed: u64,
 ) -> Result<Agent<FourierBasis>, ChainingError> {
     let t = &cfg.task;
-    let basis = FourierBasis::new(
-        FourierSpec {
-            order: t.order,
-            kind: FourierKind::Full,
-        },
-        bounds,
-    )?;
-    let td =
-        TdConfig::sarsa(t.alpha, t.gamma, t.lambda, t.epsilon).with_traces(TraceKind::Replacing);
-    Ok(Agent::new(basis, actions, td, seed)?)
+    let flat = FlatConfig {
+        order: t.order,
+        alpha: t.alpha,
+        gamma: t.gamma,
+        lambda: t.lambda,
+        epsilon: t.epsilon,
+        traces: TraceKind::Replacing,
+        max_steps: t.max_steps,
+    };
+    Ok(sarsa_agent(bounds, actions, &flat, seed)?)
 }

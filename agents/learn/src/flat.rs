@@ -55,6 +55,30 @@ pub enum FlatError {
     Learn(#[from] LearnError),
 }
 
+/// A Sarsa(λ) agent over a full Fourier basis of a state with these `bounds` and `actions`
+/// discrete actions, with `config`'s order, step size, discount, trace and exploration (the
+/// flat learner's, and the task level of learners with options).
+///
+/// # Errors
+/// A bad basis or bad parameters.
+pub fn sarsa_agent(
+    bounds: Vec<(f64, f64)>,
+    actions: usize,
+    config: &FlatConfig,
+    seed: u64,
+) -> Result<Agent<FourierBasis>, LearnError> {
+    let basis = FourierBasis::new(
+        FourierSpec {
+            order: config.order,
+            kind: FourierKind::Full,
+        },
+        bounds,
+    )?;
+    let td = TdConfig::sarsa(config.alpha, config.gamma, config.lambda, config.epsilon)
+        .with_traces(config.traces);
+    Agent::new(basis, actions, td, seed)
+}
+
 /// Sarsa(λ) over a full Fourier basis of an environment's state variables.
 #[derive(Debug, Clone)]
 pub struct FlatLearner {
@@ -69,17 +93,8 @@ impl FlatLearner {
             return Err(FlatError::NotDiscrete);
         };
         let bounds = spec.variables.iter().map(|v| (v.low, v.high)).collect();
-        let basis = FourierBasis::new(
-            FourierSpec {
-                order: config.order,
-                kind: FourierKind::Full,
-            },
-            bounds,
-        )?;
-        let td = TdConfig::sarsa(config.alpha, config.gamma, config.lambda, config.epsilon)
-            .with_traces(config.traces);
         Ok(FlatLearner {
-            agent: Agent::new(basis, names.len(), td, seed)?,
+            agent: sarsa_agent(bounds, names.len(), &config, seed)?,
             config,
         })
     }
