@@ -121,44 +121,4 @@ impl SkillOption {
     pub fn reward(&self, reward: f64, triggered: bool) -> f64 {
         option_reward(reward, self.completion_reward, triggered)
     }
-
-    /// Updates the option's policy from a primitive task transition, with the option reward
-    /// and T(s') absorbing (an episode end is absorbing too). Returns whether T(s') fired.
-    ///
-    /// # Errors
-    /// A bad state or reward.
-    pub fn learn_transition(
-        &mut self,
-        state: &[f64],
-        action: u32,
-        reward: f64,
-        next_state: &[f64],
-        terminal: bool,
-    ) -> Result<bool, LearnError> {
-        let triggered = self.triggered(next_state, terminal)?;
-        let r = self.reward(reward, triggered);
-        self.policy
-            .learn(state, action, r, next_state, triggered || terminal)?;
-        Ok(triggered)
-    }
-
-    /// [`learn_transition`](Self::learn_transition) only if `state` is in the initiation set
-    /// (seed §3.3.1: off-policy updates outside it are ignored). Returns whether it learned.
-    ///
-    /// # Errors
-    /// A bad state or reward.
-    pub fn learn_off_policy(
-        &mut self,
-        state: &[f64],
-        action: u32,
-        reward: f64,
-        next_state: &[f64],
-        terminal: bool,
-    ) -> Result<bool, LearnError> {
-        if !self.can_start(state)? {
-            return Ok(false);
-        }
-        self.learn_transition(state, action, reward, next_state, terminal)?;
-        Ok(true)
-    }
 }
