@@ -12,6 +12,7 @@
 //! * [`selector`]: the library, samples and trajectories in, rankings and selections out;
 //!   [`sample`]: one incoming sample; `tracker` (private): σ and Φ of one abstraction.
 //! * [`initial`]: the chosen fit as an initial value function (and as option Q weights).
+//! * [`session`]: one skill's selection fed trajectory by trajectory, in process or remote.
 //! * [`decision`]: commit after k episodes at 95 % confidence, switch only at 95 % (§4.2.2).
 //! * [`config`]: γ, ρ, η (seed defaults), the selection basis order; [`error`]: typed errors.
 
@@ -24,6 +25,7 @@ pub mod posterior;
 pub mod ranking;
 pub mod sample;
 pub mod selector;
+pub mod session;
 pub mod statistics;
 mod tracker;
 pub mod trajectory;
@@ -37,5 +39,6 @@ pub use posterior::{Prior, log_posterior, log_sum_exp};
 pub use ranking::{RankEntry, Ranking, Selection};
 pub use sample::Sample;
 pub use selector::Selector;
+pub use session::{LocalSession, SelectionSession, SessionError};
 pub use statistics::Statistics;
 pub use trajectory::TrajectoryStats;
