@@ -7,12 +7,14 @@
 //! * [`rules`]: the 13 actions and what moving and interacting do;
 //! * [`features`]: the 30 differences, the 120 gated task features and the abstraction library;
 //! * [`script`]: a scripted policy that solves every layout;
+//! * [`sample`]: sample trajectories of one option target, optimal or random (seed §4.3);
 //! * [`env`]: [`Playroom`], the [`skillbus_bus::Env`].
 
 mod env;
 pub mod features;
 pub mod layout;
 pub mod rules;
+pub mod sample;
 pub mod script;
 pub mod state;
 pub mod targets;
@@ -20,6 +22,7 @@ pub mod targets;
 pub use env::{EFFECTOR_DRAW_RADIUS, Playroom, PlayroomOptions, geometry_of};
 pub use features::{abstraction_library, task_features};
 pub use rules::{Direction, Event, NUM_ACTIONS, PlayAction, SQUEAK_REWARD, STEP};
+pub use sample::{SamplePolicy, option_trajectory};
 pub use script::scripted_action;
 pub use state::{Effector, Object, Room, STATE_DIM};
 pub use targets::{OBJECT_RADIUS, OptionTarget, over, toward};
