@@ -21,7 +21,9 @@ fn main() -> std::process::ExitCode {
 fn init_logging() {
     use tracing_subscriber::EnvFilter;
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| {
-        EnvFilter::new("warn,skillbus=info,skillbus_bus=info,skillbus_sim=info")
+        EnvFilter::new(
+            "warn,skillbus=info,skillbus_bus=info,skillbus_sim=info,skillbus_abstraction=info",
+        )
     });
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)

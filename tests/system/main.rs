@@ -1,6 +1,7 @@
 //! Cross-process system tests: real `skillbus` processes, real Zenoh sessions on loopback.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod abstraction;
 mod bad_messages;
 mod chaining;
 mod learners;

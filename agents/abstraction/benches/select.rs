@@ -4,7 +4,9 @@
 //! learning order (10th: 121 features per pair, 1320 for the independent null basis) and at
 //! the seed's selection order (2nd, §4.3: 9 and 360). Times one sample into all 17
 //! abstractions (Fig. 4.2 lines 8–14), each kind alone, and a full ranking + selection
-//! (lines 15–21 for all 17, the posterior and the initial value).
+//! (lines 15–21 for all 17, the posterior and the initial value). The `playroom` group does
+//! the same with the real library of `skillbus_sim::playroom` (gated task features, 20-variable
+//! states from optimal sample trajectories) at the seed's selection order 2.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -15,6 +17,10 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{Sample, Selector, SelectorConfig};
 use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
+use skillbus_sim::playroom::{
+    NUM_ACTIONS, OptionTarget, STATE_DIM as PLAYROOM_DIM, SamplePolicy, abstraction_library,
+    option_trajectory,
+};
 
 /// 3 effectors × 2 + 6 objects × 2 raw positions, then 120 task features.
 const RAW: u32 = 18;
@@ -129,5 +135,45 @@ fn select(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, update, select);
+/// The real Playroom library at selection order 2: one sample into all 17 abstractions, and
+/// rank + select after 5 optimal trajectories of one target (seed §4.2.2 commits after 5).
+fn playroom(c: &mut Criterion) {
+    let lib = abstraction_library();
+    let config = SelectorConfig {
+        selection_order: Some(2),
+        ..SelectorConfig::default()
+    };
+    let new = || Selector::new(&lib, PLAYROOM_DIM, NUM_ACTIONS, config).unwrap();
+    let target = OptionTarget::all()[12]; // hand-bell
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let trajectories: Vec<_> = (0..20)
+        .map(|_| option_trajectory(&mut rng, target, SamplePolicy::Optimal, 500))
+        .collect();
+    let states: Vec<&[f64]> = trajectories
+        .iter()
+        .flat_map(|t| t.states.iter().map(Vec::as_slice))
+        .collect();
+    let mut g = c.benchmark_group("playroom");
+    g.measurement_time(Duration::from_secs(3));
+    let mut sel = new();
+    let mut i = 0usize;
+    g.bench_function("order2/update_per_sample_all17", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            sel.observe(black_box(&Sample::new(states[i], -1.0)))
+                .unwrap();
+        });
+    });
+    let mut sel = new();
+    for t in &trajectories[..5] {
+        sel.observe_trajectory(t).unwrap();
+    }
+    g.sample_size(20);
+    g.bench_function("order2/rank_and_select_all17_5traj", |b| {
+        b.iter(|| black_box(sel.select().unwrap()));
+    });
+    g.finish();
+}
+
+criterion_group!(benches, update, select, playroom);
 criterion_main!(benches);

@@ -53,6 +53,9 @@ pub enum SelectError {
     },
     #[error("no data to select with: {0}")]
     EmptyData(&'static str),
+    /// An error another process (the selection service) reported, as its text.
+    #[error("{0}")]
+    Reported(String),
     #[error("cannot carry weights from {from} to {to}: {reason}")]
     Upgrade {
         from: String,

@@ -15,6 +15,8 @@
 //! * [`session`]: one skill's selection fed trajectory by trajectory, in process or remote.
 //! * [`decision`]: commit after k episodes at 95 % confidence, switch only at 95 % (§4.2.2).
 //! * [`config`]: γ, ρ, η (seed defaults), the selection basis order; [`error`]: typed errors.
+//! * [`wire`]: the `abstraction/select` messages to and from the core types (pure).
+//! * `service` (feature `service`): the bus service and its clients, the only I/O.
 
 pub mod config;
 pub mod decision;
@@ -25,10 +27,13 @@ pub mod posterior;
 pub mod ranking;
 pub mod sample;
 pub mod selector;
+#[cfg(feature = "service")]
+pub mod service;
 pub mod session;
 pub mod statistics;
 mod tracker;
 pub mod trajectory;
+pub mod wire;
 
 pub use config::{DEFAULT_ETA, DEFAULT_GAMMA, DEFAULT_RHO, SelectorConfig};
 pub use decision::{Commitment, Decision, DecisionRule};

@@ -87,6 +87,23 @@ impl Ranking {
         })
     }
 
+    /// A ranking scored elsewhere (a selection service's reply): `entries` as they were
+    /// scored, `best` the library index of the choice; `None` when `best` is not an index of
+    /// `entries`.
+    pub fn from_parts(
+        entries: Vec<RankEntry>,
+        samples: u64,
+        trajectories: u64,
+        best: usize,
+    ) -> Option<Ranking> {
+        (best < entries.len()).then_some(Ranking {
+            entries,
+            samples,
+            trajectories,
+            best,
+        })
+    }
+
     /// Library index of the MAP abstraction (with a uniform prior, the highest BIC, as the
     /// seed's §4.1.2 selects).
     pub fn best(&self) -> usize {

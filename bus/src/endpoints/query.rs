@@ -43,6 +43,25 @@ impl Bus {
         first_reply(&handler, selector, &encoding_of::<Resp>(), start, timeout)
     }
 
+    /// Sends raw `bytes` labelled `encoding` to `selector` and returns the first reply (tests
+    /// and foreign-client emulation: a queryable must refuse what it cannot decode).
+    pub fn query_raw<Resp: Message>(
+        &self,
+        selector: &str,
+        bytes: Vec<u8>,
+        encoding: Encoding,
+        timeout: Duration,
+    ) -> Result<Resp, BusError> {
+        let start = Instant::now();
+        let handler = self.request(
+            selector,
+            Some((bytes, encoding)),
+            timeout,
+            QueryTarget::BestMatching,
+        )?;
+        first_reply(&handler, selector, &encoding_of::<Resp>(), start, timeout)
+    }
+
     /// Sends a query without a body to every matching queryable and returns all replies received
     /// before `timeout` (an empty list when nothing answers).
     pub fn get_all<Resp: Message>(

@@ -4,12 +4,17 @@
 //! (`skillbus.<Type>`) and version; the codec puts both on the wire and refuses a payload whose
 //! schema or version differs from the one the receiver expects.
 
+mod abstraction;
 mod env;
 mod library;
 mod process;
 mod skill;
 mod stat;
 
+pub use abstraction::{
+    AbstractionScore, FitScore, InitialWeights, LibrarySource, SelectionParams, SelectionReply,
+    SelectionRequest, SelectionSetup,
+};
 pub use env::{
     Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,
     TrajectoryError, Transition, VarSpec,
@@ -74,4 +79,6 @@ message! {
     EnvList => "skillbus.EnvList" / 1,
     LogPage => "skillbus.LogPage" / 1,
     LibraryStats => "skillbus.LibraryStats" / 1,
+    SelectionRequest => "skillbus.SelectionRequest" / 1,
+    SelectionReply => "skillbus.SelectionReply" / 1,
 }

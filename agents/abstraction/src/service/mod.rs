@@ -1,0 +1,12 @@
+//! Abstraction selection on the bus (`skillbus serve abstraction`): the service answering
+//! `abstraction/select`, and its clients. The only module of this crate that touches the bus
+//! transport; built with the `service` feature.
+
+mod client;
+mod handler;
+mod server;
+mod sessions;
+
+pub use client::{ClientError, RemoteSession, request, select_once};
+pub use handler::MAX_SESSION_ID;
+pub use server::{SelectionService, ServiceConfig, ServiceError, ServiceStats};
