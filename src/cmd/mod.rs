@@ -4,6 +4,7 @@ mod agent;
 mod bench;
 mod bus_args;
 mod chaining_args;
+mod demo;
 mod experiment;
 mod library;
 mod ps;
@@ -53,6 +54,9 @@ pub enum Command {
     /// Reproduce the seed's experiments in process (CSV + figures).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),
+    /// Demonstration trajectories from a planner (CBOR, CSV and figures).
+    #[command(subcommand)]
+    Demo(demo::DemoCommand),
     /// Render the learning curves of every experiment result in a folder (PNG and SVG).
     Report(report::ReportArgs),
 }
@@ -69,5 +73,6 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),
+        Command::Demo(c) => demo::run(c).map(|()| ExitCode::SUCCESS),
     }
 }

@@ -3,6 +3,7 @@
 
 mod bad_messages;
 mod chaining;
+mod demo;
 mod learners;
 mod library;
 mod mesh;

@@ -13,6 +13,16 @@ use super::physics::{self, Ball, Rules, Thrust};
 /// Reward for reaching the goal (it replaces the step's cost).
 pub const GOAL_REWARD: f64 = 10_000.0;
 
+/// Everything a [`Pinball`] changes while it runs (ball, episode clock, start-point RNG), so
+/// [`Pinball::restore`] puts it back exactly where [`Pinball::snapshot`] found it: planners
+/// simulate ahead on the environment itself and come back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PinballSnapshot {
+    ball: Ball,
+    clock: EpisodeClock,
+    rng: ChaCha8Rng,
+}
+
 /// How a [`Pinball`] runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct PinballOptions {
@@ -80,6 +90,24 @@ impl Pinball {
     /// Steps taken in the current episode.
     pub fn t(&self) -> u64 {
         self.clock.t()
+    }
+
+    /// The exact run-time state: ball, episode clock and start-point RNG.
+    pub fn snapshot(&self) -> PinballSnapshot {
+        PinballSnapshot {
+            ball: self.ball,
+            clock: self.clock,
+            rng: self.rng.clone(),
+        }
+    }
+
+    /// Returns to a [`snapshot`](Self::snapshot) of this environment (or of one with the same
+    /// table and options): every later step and reset is bit for bit what it was after the
+    /// snapshot was taken.
+    pub fn restore(&mut self, snapshot: &PinballSnapshot) {
+        self.ball = snapshot.ball;
+        self.clock = snapshot.clock;
+        self.rng.clone_from(&snapshot.rng);
     }
 
     /// Starts a new episode from a given state instead of a start point (for tests and
@@ -242,6 +270,53 @@ mod tests {
         let tr = p.step(&Action::Discrete(4)).unwrap();
         assert_eq!((tr.episode, tr.t, tr.reward), (0, 0, -1.0));
         assert_eq!(tr.state, vec![0.2, 0.9, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn restore_replays_steps_and_resets_bit_for_bit() {
+        let options = PinballOptions {
+            seed: 5,
+            max_steps: Some(40),
+            ..Default::default()
+        };
+        let mut p = pinball("hard-two", options);
+        p.reset(None).unwrap();
+        for a in [0, 1, 1, 4] {
+            p.step(&Action::Discrete(a)).unwrap();
+        }
+        let snap = p.snapshot();
+        // Bounces, the step cap, and resets from the RNG after the snapshot.
+        let run = |p: &mut Pinball| {
+            let mut out = Vec::new();
+            for k in 0..120u32 {
+                let tr = match p.step(&Action::Discrete((k * 7 + k / 3) % 5)) {
+                    Ok(tr) => tr,
+                    Err(EnvError::EpisodeOver { .. }) => {
+                        let o = p.reset(None).unwrap();
+                        out.push((o.episode, o.state.iter().map(|v| v.to_bits()).collect()));
+                        continue;
+                    }
+                    Err(e) => panic!("{e}"),
+                };
+                let bits: Vec<u64> = tr.next_state.iter().map(|v| v.to_bits()).collect();
+                out.push((tr.t, bits));
+            }
+            out
+        };
+        let first = run(&mut p);
+        assert!(
+            first.iter().any(|(_, s)| s.len() == 4 && s[2] != 0),
+            "the ball moved"
+        );
+        let after = p.snapshot();
+        p.restore(&snap);
+        assert_eq!(p.snapshot(), snap);
+        assert_eq!(run(&mut p), first);
+        assert_eq!(p.snapshot(), after);
+        // A snapshot also carries over to a fresh environment on the same table.
+        let mut q = pinball("hard-two", options);
+        q.restore(&snap);
+        assert_eq!(run(&mut q), first);
     }
 
     #[test]

@@ -11,6 +11,6 @@ pub mod numerics;
 pub mod physics;
 
 pub use config::{ConfigError, ConfigErrorKind, PinballConfig, builtin_names};
-pub use env::{GOAL_REWARD, Pinball, PinballOptions};
+pub use env::{GOAL_REWARD, Pinball, PinballOptions, PinballSnapshot};
 pub use geometry::Table;
 pub use physics::{Ball, Rules, Thrust};
