@@ -4,6 +4,7 @@
 mod abstraction;
 mod bad_messages;
 mod chaining;
+mod demo;
 mod learners;
 mod library;
 mod mesh;
