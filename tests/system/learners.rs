@@ -163,3 +163,176 @@ fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
         p.seen
     );
 }
+
+fn experiment_args(name: &str, extra: &[&str], out: &std::path::Path) -> Vec<String> {
+    ["experiment", name, "--quiet", "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain([out.display().to_string()])
+        .chain(extra.iter().map(|s| s.to_string()))
+        .collect()
+}
+
+/// Checks `accuracy.csv`: the header, `rows` rows of 15 fields, fractions that are
+/// correct/runs inside their Wilson interval, posteriors in [0, 1]; returns the rows' fields.
+fn check_accuracy_csv(path: &std::path::Path, rows: usize, runs: usize) -> Vec<Vec<String>> {
+    let csv = std::fs::read_to_string(path).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "condition,policy,rho,order,trajectories,runs,correct,fraction,lo95,hi95,\
+         mean_correct_posterior,correct_posterior_ci95,mean_confidence,mean_samples,cut"
+    );
+    let fields: Vec<Vec<String>> = lines
+        .map(|l| l.split(',').map(str::to_owned).collect())
+        .collect();
+    assert_eq!(fields.len(), rows, "{csv}");
+    for f in &fields {
+        assert_eq!(f.len(), 15, "{f:?}");
+        let num = |i: usize| f[i].parse::<f64>().unwrap();
+        assert_eq!(num(5), runs as f64, "{f:?}");
+        assert_eq!(num(7), num(6) / num(5), "{f:?}");
+        assert!(num(8) <= num(7) && num(7) <= num(9), "{f:?}");
+        for i in [10, 12] {
+            assert!((0.0..=1.0).contains(&num(i)), "{f:?}");
+        }
+        assert!(
+            num(13) >= num(4),
+            "at least one sample per trajectory: {f:?}"
+        );
+    }
+    fields
+}
+
+#[test]
+fn abstraction_accuracy_experiment_writes_curves_runs_and_figures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("accuracy");
+    let extra = [
+        "--runs",
+        "2",
+        "--trajectories",
+        "2",
+        "--rhos",
+        "1.0",
+        "--orders",
+        "1,2",
+        "--max-steps",
+        "30",
+    ];
+    let args = experiment_args("abstraction-accuracy", &extra, &out);
+    let mut p = Proc::spawn("experiment-accuracy", &args, &[]);
+    assert!(
+        p.wait_exit(Duration::from_secs(300)).success(),
+        "{}",
+        p.seen.join("\n")
+    );
+    // Per policy: ρ = 1 at order 2, orders {1, 2} at ρ = 0.95.
+    let names = ["rho1-o2", "rho0.95-o1", "rho0.95-o2"];
+    let rows = check_accuracy_csv(&out.join("accuracy.csv"), 2 * 3 * 2, 2);
+    let conditions: Vec<String> = ["optimal", "random"]
+        .iter()
+        .flat_map(|p| names.iter().map(move |n| format!("{p}-{n}")))
+        .collect();
+    for (i, c) in conditions.iter().enumerate() {
+        for k in 0..2 {
+            assert_eq!(&rows[2 * i + k][0], c);
+            assert_eq!(rows[2 * i + k][4], (k + 1).to_string());
+        }
+    }
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    let runs: Vec<Vec<&str>> = runs
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(runs.len(), 6 * 2 * 2);
+    for r in &runs {
+        let steps: usize = r[5].parse().unwrap();
+        let cut = r[6] == "1";
+        if r[0].starts_with("optimal") {
+            assert!(!cut && steps <= 42, "{r:?}");
+        } else {
+            assert!(steps <= 30 && (!cut || steps == 30), "{r:?}");
+        }
+        assert_eq!(
+            r[8] == "1",
+            r[7] == r[3],
+            "correct = chosen is the target: {r:?}"
+        );
+    }
+    // Every condition of a policy sees the same trajectories in run k (common random numbers).
+    let lengths =
+        |c: &str| -> Vec<&str> { runs.iter().filter(|r| r[0] == c).map(|r| r[5]).collect() };
+    for p in ["optimal", "random"] {
+        let first = lengths(&format!("{p}-{}", names[0]));
+        for n in &names[1..] {
+            assert_eq!(lengths(&format!("{p}-{n}")), first, "{p}-{n}");
+        }
+    }
+    let choices = std::fs::read_to_string(out.join("choices.csv")).unwrap();
+    assert!(choices.starts_with("condition,trajectories,abstraction,count\n"));
+    let total: usize = choices
+        .lines()
+        .skip(1)
+        .map(|l| l.rsplit(',').next().unwrap().parse::<usize>().unwrap())
+        .sum();
+    assert_eq!(total, 6 * 2 * 2, "one choice per condition, k and run");
+    for p in ["optimal", "random"] {
+        for sweep in ["rho", "order"] {
+            let fig = out.join(format!("accuracy-{sweep}-{p}.png"));
+            assert!(fig.metadata().unwrap().len() > 1000, "{}", fig.display());
+        }
+    }
+    assert!(
+        p.seen
+            .iter()
+            .any(|l| l.starts_with("fraction correct, k =")),
+        "{:?}",
+        p.seen
+    );
+}
+
+#[test]
+fn abstraction_confidence_experiment_writes_confidence_and_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("confidence");
+    let extra = [
+        "--runs",
+        "3",
+        "--trajectories",
+        "2",
+        "--policies",
+        "optimal",
+    ];
+    let args = experiment_args("abstraction-confidence", &extra, &out);
+    let mut p = Proc::spawn("experiment-confidence", &args, &[]);
+    assert!(
+        p.wait_exit(Duration::from_secs(300)).success(),
+        "{}",
+        p.seen.join("\n")
+    );
+    let rows = check_accuracy_csv(&out.join("accuracy.csv"), 2, 3);
+    assert!(rows.iter().all(|r| r[0] == "optimal-rho0.95-o2"));
+    assert!(out.join("confidence.png").metadata().unwrap().len() > 1000);
+    // Leaving out an option target's own abstraction is refused.
+    let bad = experiment_args(
+        "abstraction-confidence",
+        &[
+            "--runs",
+            "1",
+            "--trajectories",
+            "1",
+            "--exclude",
+            "eye-ball",
+        ],
+        &out,
+    );
+    let mut p = Proc::spawn("experiment-confidence-bad", &bad, &[]);
+    assert!(!p.wait_exit(Duration::from_secs(60)).success());
+    assert!(
+        p.seen.iter().any(|l| l.contains("cannot be left out")),
+        "{:?}",
+        p.seen
+    );
+}

@@ -14,8 +14,10 @@
 //! * [`initial`]: the chosen fit as an initial value function (and as option Q weights).
 //! * [`session`]: one skill's selection fed trajectory by trajectory, in process or remote.
 //! * [`decision`]: commit after k episodes at 95 % confidence, switch only at 95 % (§4.2.2).
+//! * [`accuracy`]: selection accuracy and confidence over sample trajectories (Fig. 4.5–4.7).
 //! * [`config`]: γ, ρ, η (seed defaults), the selection basis order; [`error`]: typed errors.
 
+pub mod accuracy;
 pub mod config;
 pub mod decision;
 pub mod error;

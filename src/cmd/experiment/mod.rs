@@ -1,6 +1,8 @@
 //! `skillbus experiment …`: the seed's experiments, run in process through the harness, written
 //! as CSV and drawn as figures. One file per experiment; this one has what they share.
 
+mod abstraction;
+mod abstraction_figures;
 mod chaining;
 mod chaining_figures;
 mod flat;
@@ -21,6 +23,11 @@ pub enum ExperimentCommand {
     /// Flat, skill-chaining and given-options agents on Pinball side by side (seed Fig. 3.4
     /// and 3.7), with a sample trajectory (Fig. 3.5) and initiation sets (Fig. 3.6).
     PinballChaining(Box<chaining::PinballChainingArgs>),
+    /// Fraction of correct abstraction selections against the number of sample trajectories
+    /// of a Playroom option, for several ρ and basis orders (seed Fig. 4.5, 4.6).
+    AbstractionAccuracy(abstraction::AccuracyArgs),
+    /// Mean selection confidence for the correct abstraction (seed Fig. 4.7).
+    AbstractionConfidence(abstraction::ConfidenceArgs),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -93,6 +100,8 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
         ExperimentCommand::PinballFlat(a) => flat::pinball_flat(a),
         ExperimentCommand::PinballChaining(a) => chaining::pinball_chaining(*a),
+        ExperimentCommand::AbstractionAccuracy(a) => abstraction::abstraction_accuracy(a),
+        ExperimentCommand::AbstractionConfidence(a) => abstraction::abstraction_confidence(a),
     }
 }
 
