@@ -24,6 +24,10 @@ pub enum AgentCommand {
     /// The skill-chaining agent (seed ch. 3) against a remote environment; announces every
     /// skill whose initiation set has converged on skills/{id}.
     Chaining(Box<ChainingAgentArgs>),
+    /// The Continuous Playroom agent (seed §4.2) against a remote Playroom: options per
+    /// effector–object target, learned with no abstraction, the given one, abstraction
+    /// selection, or given optimal.
+    Playroom(Box<super::playroom_agent::PlayroomAgentArgs>),
 }
 
 /// Which environment to drive and how patient to be with it.
@@ -41,7 +45,7 @@ pub struct RemoteArgs {
 }
 
 impl RemoteArgs {
-    fn connect(&self, bus: &skillbus_bus::Bus) -> Result<RemoteEnv> {
+    pub fn connect(&self, bus: &skillbus_bus::Bus) -> Result<RemoteEnv> {
         let name = Name::new("env", self.env.clone())?;
         RemoteEnv::connect(
             bus,
@@ -141,6 +145,7 @@ pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
         AgentCommand::Random(a) => random(bus, a),
         AgentCommand::Flat(a) => flat(bus, a),
         AgentCommand::Chaining(a) => chaining(bus, *a),
+        AgentCommand::Playroom(a) => super::playroom_agent::playroom(bus, *a),
     }
 }
 

@@ -6,6 +6,8 @@ mod bus_args;
 mod chaining_args;
 mod experiment;
 mod library;
+mod playroom_agent;
+mod playroom_args;
 mod ps;
 mod report;
 mod sim;

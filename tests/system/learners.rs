@@ -163,3 +163,106 @@ fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
         p.seen
     );
 }
+
+#[test]
+fn playroom_agent_learns_over_the_bus_and_publishes_episodes() {
+    let hub = Hub::new("playroom-agent");
+    let (tx, stats) = mpsc::channel();
+    let agent = Name::new("agent", "playroom-test").unwrap();
+    let _sub = hub
+        .bus
+        .subscribe::<EpisodeStat, _>(hub.bus.keys().episodes(&agent), move |u| {
+            if let Update::Put { value, .. } = u {
+                let _ = tx.send(value);
+            }
+        })
+        .unwrap();
+    let mut sim = hub.spawn("sim", &["sim", "playroom", "--name", "pr"]);
+    sim.wait_for_line("serving", WAIT);
+    let mut learner = hub.spawn(
+        "playroom",
+        &[
+            "agent",
+            "playroom",
+            "--env",
+            "pr",
+            "--options",
+            "select",
+            "--episodes",
+            "2",
+            "--max-steps",
+            "400",
+            "--agent",
+            "playroom-test",
+        ],
+    );
+    assert!(
+        learner.wait_exit(Duration::from_secs(120)).success(),
+        "{}",
+        learner.seen.join("\n")
+    );
+    let got: Vec<EpisodeStat> = (0..2).map(|_| stats.recv_timeout(WAIT).unwrap()).collect();
+    assert_eq!(got.iter().map(|s| s.episode).collect::<Vec<_>>(), [0, 1]);
+    assert!(
+        got.iter()
+            .all(|s| s.agent == "playroom-test" && s.steps > 0 && s.steps <= 400)
+    );
+}
+
+#[test]
+fn playroom_experiments_write_steps_curves_tests_and_switches() {
+    let dir = tempfile::tempdir().unwrap();
+    let runs = [
+        (
+            "playroom-skill",
+            vec![
+                "--max-steps",
+                "300",
+                "--samples",
+                "3",
+                "--sample-max-steps",
+                "400",
+            ],
+            vec!["none", "given", "selection-optimal", "selection-random"],
+        ),
+        (
+            "playroom",
+            vec!["--max-steps", "300", "--option-max-steps", "100"],
+            vec!["optimal", "given", "none", "selection"],
+        ),
+    ];
+    for (experiment, extra, conditions) in runs {
+        let out = dir.path().join(experiment);
+        let args: Vec<String> = ["experiment", experiment, "--runs", "2", "--episodes", "3"]
+            .iter()
+            .chain(&extra)
+            .map(|s| s.to_string())
+            .chain(["--quiet".into(), "--out".into(), out.display().to_string()])
+            .collect();
+        let mut p = Proc::spawn(experiment, &args, &[]);
+        assert!(
+            p.wait_exit(Duration::from_secs(300)).success(),
+            "{}",
+            p.seen.join("\n")
+        );
+        for c in &conditions {
+            let csv = std::fs::read_to_string(out.join(format!("{c}.csv"))).unwrap();
+            assert_eq!(csv.lines().count(), 1 + 2 * 3, "{c}: {csv}");
+        }
+        let steps = std::fs::read_to_string(out.join("steps-summary.csv")).unwrap();
+        assert_eq!(steps.lines().count(), 1 + conditions.len() * 3, "{steps}");
+        // Every episode is capped at 300 steps.
+        for line in steps.lines().skip(1) {
+            let mean: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
+            assert!((1.0..=300.0).contains(&mean), "{line}");
+        }
+        let tests = std::fs::read_to_string(out.join("tests.csv")).unwrap();
+        assert!(tests.starts_with("window,a,b,"), "{tests}");
+        assert!(tests.lines().count() > 1, "{tests}");
+        for fig in ["steps.png", "learning-curves.png"] {
+            assert!(out.join(fig).metadata().unwrap().len() > 1000, "{fig}");
+        }
+    }
+    let switches = std::fs::read_to_string(dir.path().join("playroom/switches.csv")).unwrap();
+    assert!(switches.starts_with("run,episode,option,from,to,correct"));
+}

@@ -4,6 +4,9 @@
 mod chaining;
 mod chaining_figures;
 mod flat;
+mod playroom;
+mod playroom_skill;
+mod steps;
 
 use std::path::PathBuf;
 
@@ -21,6 +24,11 @@ pub enum ExperimentCommand {
     /// Flat, skill-chaining and given-options agents on Pinball side by side (seed Fig. 3.4
     /// and 3.7), with a sample trajectory (Fig. 3.5) and initiation sets (Fig. 3.6).
     PinballChaining(Box<chaining::PinballChainingArgs>),
+    /// One Playroom option learned alone with no, the given, or a selected abstraction
+    /// (seed Fig. 4.8).
+    PlayroomSkill(playroom_skill::PlayroomSkillArgs),
+    /// Overall Playroom learning curves of the four option kinds (seed Fig. 4.9).
+    Playroom(Box<playroom::PlayroomExperimentArgs>),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -93,6 +101,8 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
         ExperimentCommand::PinballFlat(a) => flat::pinball_flat(a),
         ExperimentCommand::PinballChaining(a) => chaining::pinball_chaining(*a),
+        ExperimentCommand::PlayroomSkill(a) => playroom_skill::playroom_skill(a),
+        ExperimentCommand::Playroom(a) => playroom::playroom(*a),
     }
 }
 

@@ -1,0 +1,313 @@
+//! The Playroom agent on the real Continuous Playroom: option discovery, given and optimal
+//! options reaching their targets, the selection commitment rule and its initial weights, and
+//! determinism per seed.
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::sync::{Arc, Mutex};
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use skillbus_abstraction::{LocalSession, Selection, SelectionSession, Selector, SessionError};
+use skillbus_bus::Env;
+use skillbus_bus::msg::{Action, Trajectory};
+use skillbus_playroom::{
+    OptionKind, PlayroomAgent, PlayroomConfig, SessionFactory, Skill, SkillLearner, SkillPolicy,
+    SkillStart, local_sessions,
+};
+use skillbus_sim::playroom::features::abstraction_library;
+use skillbus_sim::playroom::rules::apply;
+use skillbus_sim::playroom::sample::start_room;
+use skillbus_sim::playroom::{
+    NUM_ACTIONS, OptionTarget, PlayAction, Playroom, PlayroomOptions, STATE_DIM, SamplePolicy,
+};
+
+fn env(seed: u64) -> Playroom {
+    Playroom::new(PlayroomOptions {
+        seed,
+        max_steps: None,
+    })
+}
+
+fn config(max_steps: u64) -> PlayroomConfig {
+    PlayroomConfig {
+        max_steps,
+        ..PlayroomConfig::default()
+    }
+}
+
+/// Runs one episode by hand, calling `check` after every observed step with the transition's
+/// states.
+fn drive(
+    agent: &mut PlayroomAgent,
+    env: &mut Playroom,
+    mut check: impl FnMut(&PlayroomAgent, &[f64], &[f64]),
+) {
+    let cap = agent.config().max_steps;
+    let obs = env.reset(None).unwrap();
+    let mut state = obs.state;
+    let mut a = agent.begin(&state).unwrap();
+    let mut steps = 0;
+    loop {
+        let tr = env.step(&Action::Discrete(a)).unwrap();
+        steps += 1;
+        let last = !tr.terminal && steps >= cap;
+        let next = agent
+            .observe(tr.reward, &tr.next_state, tr.terminal, last)
+            .unwrap();
+        check(agent, &state, &tr.next_state);
+        state = tr.next_state;
+        match next {
+            Some(n) => a = n,
+            None => break,
+        }
+    }
+    agent.end_episode();
+}
+
+#[test]
+fn an_option_is_created_exactly_when_its_target_is_first_reached() {
+    let mut e = env(11);
+    let mut agent = PlayroomAgent::new(e.spec(), OptionKind::None, config(3000), 3, None).unwrap();
+    assert!(agent.skills().is_empty());
+    assert_eq!(agent.task().actions(), NUM_ACTIONS);
+    let targets = OptionTarget::all();
+    let mut achieved = vec![false; targets.len()];
+    let mut creations = 0;
+    for _ in 0..2 {
+        drive(&mut agent, &mut e, |agent, s, s2| {
+            for (i, t) in targets.iter().enumerate() {
+                if !t.reached(s) && t.reached(s2) && !achieved[i] {
+                    achieved[i] = true;
+                    creations += 1;
+                }
+                assert_eq!(agent.skill(*t).is_some(), achieved[i], "{}", t.name());
+            }
+            assert_eq!(agent.task().actions(), NUM_ACTIONS + agent.skills().len());
+        });
+    }
+    assert!(creations >= 3, "{creations}");
+    assert_eq!(agent.skills().len(), creations);
+    for s in agent.skills() {
+        assert_eq!(s.abstraction(), "differences");
+    }
+}
+
+#[test]
+fn optimal_options_exist_from_the_start_and_reach_their_targets() {
+    let mut e = env(5);
+    let mut agent =
+        PlayroomAgent::new(e.spec(), OptionKind::Optimal, config(3000), 9, None).unwrap();
+    assert_eq!(agent.skills().len(), 15);
+    assert_eq!(agent.task().actions(), NUM_ACTIONS + 15);
+    for _ in 0..2 {
+        agent.episode(&mut e, None).unwrap();
+    }
+    let (mut executions, mut successes) = (0, 0);
+    for s in agent.skills() {
+        assert_eq!(s.abstraction(), "optimal");
+        executions += s.executions();
+        successes += s.successes();
+    }
+    assert!(executions > 20, "{executions}");
+    // Every execution reaches its target (at most 2 × 20 moves) but at most one per episode,
+    // cut by the episode's end.
+    assert!(executions - successes <= 2, "{successes}/{executions}");
+}
+
+#[test]
+fn given_options_use_their_pair_and_reach_their_targets() {
+    let mut e = env(6);
+    let mut agent = PlayroomAgent::new(e.spec(), OptionKind::Given, config(4000), 4, None).unwrap();
+    agent.episode(&mut e, None).unwrap();
+    assert!(!agent.skills().is_empty());
+    for s in agent.skills() {
+        assert_eq!(s.abstraction(), s.name());
+    }
+    assert!(agent.skills().iter().map(|s| s.successes()).sum::<u64>() > 0);
+}
+
+/// A real in-process session that also keeps every selection it returned.
+struct Recorder {
+    inner: LocalSession,
+    seen: Arc<Mutex<Vec<(String, Selection)>>>,
+    target: String,
+}
+
+impl SelectionSession for Recorder {
+    fn add(&mut self, trajectory: &Trajectory) -> Result<Selection, SessionError> {
+        let s = self.inner.add(trajectory)?;
+        self.seen
+            .lock()
+            .unwrap()
+            .push((self.target.clone(), s.clone()));
+        Ok(s)
+    }
+}
+
+/// Runs one execution of `skill` from a fresh layout (its policy's actions) to the end.
+fn execute(skill: &mut Skill, rng: &mut ChaCha8Rng) {
+    let mut room = start_room(rng, skill.target());
+    let mut a = skill.begin(&room.to_state()).unwrap();
+    for _ in 0..200 {
+        apply(&mut room, PlayAction::from_index(a).unwrap());
+        match skill.step(&room.to_state()).unwrap() {
+            Some(n) => a = n,
+            None => return,
+        }
+    }
+    panic!("{} did not reach its target", skill.name());
+}
+
+#[test]
+fn selection_commits_only_from_episode_five_at_95_percent_with_the_upgraded_fit() {
+    // A selection option whose executions follow the optimal policy (the seed's optimal
+    // sample trajectories): the rule, not the option's learning, is under test.
+    let target = OptionTarget::all()[11]; // hand-green_button
+    let cfg = PlayroomConfig::default();
+    let library = abstraction_library();
+    let seen: Arc<Mutex<Vec<(String, Selection)>>> = Arc::default();
+    let selector = Selector::new(&library, STATE_DIM, NUM_ACTIONS, cfg.selection.selector).unwrap();
+    let session = Recorder {
+        inner: LocalSession::new(selector),
+        seen: seen.clone(),
+        target: target.name(),
+    };
+    let mut skill = Skill::new(
+        target,
+        OptionKind::Selection,
+        SkillPolicy::Optimal(target),
+        Some(Box::new(session)),
+        &cfg,
+        0,
+    )
+    .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(4);
+    // Episodes 0–4: trajectories are collected, nothing is committed however confident.
+    for episode in 0..5 {
+        for _ in 0..3 {
+            execute(&mut skill, &mut rng);
+            let sw = skill.end_execution(episode, &library, &cfg, 1).unwrap();
+            assert_eq!(sw, None);
+        }
+    }
+    assert_eq!(skill.committed(), None);
+    assert_eq!(skill.abstraction(), "optimal");
+    assert_eq!(seen.lock().unwrap().len(), 15);
+    // From episode 5 on the rule is consulted after every execution.
+    let mut switched = None;
+    for _ in 0..10 {
+        execute(&mut skill, &mut rng);
+        if let Some(sw) = skill.end_execution(5, &library, &cfg, 1).unwrap() {
+            switched = Some(sw);
+            break;
+        }
+    }
+    let sw = switched.expect("no commitment after 25 optimal trajectories");
+    let all = seen.lock().unwrap();
+    let (_, sel) = all.last().unwrap();
+    assert!(
+        sel.confidence >= 0.95 && sel.ranking.trajectories >= 5,
+        "{sw:?}"
+    );
+    assert_eq!(sw.to, sel.name());
+    assert_eq!(
+        sw.to,
+        target.name(),
+        "optimal samples select the correct pair"
+    );
+    assert_eq!((sw.from.as_str(), sw.episode), ("optimal", 5));
+    assert_eq!(skill.abstraction(), sw.to);
+    assert_eq!(skill.committed(), Some(11));
+    let want = sel
+        .initial
+        .upgrade(library[11].fourier)
+        .unwrap()
+        .to_policy(NUM_ACTIONS);
+    assert_eq!(skill.policy().agent().unwrap().to_policy(), want);
+    // A cut execution is not a sample.
+    let n = all.len();
+    drop(all);
+    let room = start_room(&mut rng, target);
+    skill.begin(&room.to_state()).unwrap();
+    skill.cut(&room.to_state()).unwrap();
+    skill.end_execution(6, &library, &cfg, 1).unwrap();
+    assert_eq!(seen.lock().unwrap().len(), n);
+}
+
+#[test]
+fn selection_agents_send_reached_executions_to_their_sessions() {
+    let mut e = env(21);
+    let cfg = config(4000);
+    let library = e.spec().abstractions.clone();
+    let seen: Arc<Mutex<Vec<(String, Selection)>>> = Arc::default();
+    let factory: SessionFactory = {
+        let (library, seen, sel_cfg) = (library.clone(), seen.clone(), cfg.selection.selector);
+        Box::new(move |t: OptionTarget| {
+            let selector = Selector::new(&library, STATE_DIM, NUM_ACTIONS, sel_cfg)?;
+            Ok(Box::new(Recorder {
+                inner: LocalSession::new(selector),
+                seen: seen.clone(),
+                target: t.name(),
+            }) as Box<dyn SelectionSession>)
+        })
+    };
+    let mut agent =
+        PlayroomAgent::new(e.spec(), OptionKind::Selection, cfg, 8, Some(factory)).unwrap();
+    let r = agent.episode(&mut e, None).unwrap();
+    assert!(r.changes.switches.is_empty(), "episode 0 cannot commit");
+    let all = seen.lock().unwrap();
+    for s in agent.skills() {
+        assert_eq!(s.abstraction(), "differences");
+        let sent = all.iter().filter(|(n, _)| *n == s.name()).count() as u64;
+        assert_eq!(sent, s.successes(), "{}", s.name());
+    }
+    assert!(!all.is_empty());
+    assert!(PlayroomAgent::new(e.spec(), OptionKind::Selection, cfg, 8, None).is_err());
+}
+
+#[test]
+fn the_same_seed_gives_the_same_episodes() {
+    for kind in [OptionKind::Selection, OptionKind::Optimal] {
+        let run = |seed: u64| {
+            let mut e = env(seed);
+            let cfg = config(1500);
+            let sessions = (kind == OptionKind::Selection)
+                .then(|| local_sessions(e.spec().abstractions.clone(), cfg.selection.selector));
+            let mut agent = PlayroomAgent::new(e.spec(), kind, cfg, seed, sessions).unwrap();
+            (0..2)
+                .map(|_| agent.episode(&mut e, None).unwrap().record)
+                .collect::<Vec<_>>()
+        };
+        let (a, b, c) = (run(2), run(2), run(3));
+        assert_eq!(a, b, "{kind:?}");
+        assert_ne!(a, c, "{kind:?}");
+    }
+}
+
+#[test]
+fn single_skill_selection_from_optimal_samples_picks_the_pair() {
+    let target = OptionTarget::all()[7];
+    let start = SkillStart::Selected {
+        policy: SamplePolicy::Optimal,
+        samples: 20,
+        max_steps: 1000,
+    };
+    let mut l = SkillLearner::new(target, start, &PlayroomConfig::default(), 1000, 3).unwrap();
+    let sel = l.selection().unwrap();
+    assert_eq!(sel.ranking.trajectories, 20);
+    assert_eq!(l.abstraction(), target.name());
+    let abs = skillbus_sim::playroom::features::pair_abstraction(target);
+    let want = sel
+        .initial
+        .upgrade(abs.fourier)
+        .unwrap()
+        .to_policy(NUM_ACTIONS);
+    assert_eq!(l.policy().agent().unwrap().to_policy(), want);
+    // Episodes end at the target or the cap and count their steps as −return.
+    for _ in 0..3 {
+        let r = l.episode().unwrap();
+        assert!(r.steps >= 1 && r.steps <= 1000);
+        assert_eq!(r.ret, -(r.steps as f64));
+    }
+}

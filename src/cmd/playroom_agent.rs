@@ -1,0 +1,83 @@
+//! `skillbus agent playroom`: the Continuous Playroom agent (seed §4.2.1–4.2.2) against a
+//! remote Playroom; publishes every episode on `metrics/{agent}/episodes`.
+
+use std::time::Instant;
+
+use anyhow::Result;
+use clap::{Args, ValueEnum};
+use skillbus_bus::msg::EpisodeStat;
+use skillbus_bus::{Env, Name};
+use skillbus_playroom::{OptionKind, PlayroomAgent, SessionFactory, local_sessions};
+
+use super::BusArgs;
+use super::agent::RemoteArgs;
+use super::playroom_args::{OptionsArg, PlayroomArgs};
+
+/// Where selection options run their abstraction selection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SelectionWhere {
+    /// In this process.
+    Local,
+}
+
+#[derive(Debug, Args)]
+pub struct PlayroomAgentArgs {
+    #[command(flatten)]
+    pub remote: RemoteArgs,
+    /// How options learn their policies.
+    #[arg(long, value_enum, default_value = "select")]
+    pub options: OptionsArg,
+    /// Where abstraction selection runs (for `--options select`).
+    #[arg(long, value_enum, default_value = "local")]
+    pub selection: SelectionWhere,
+    #[arg(long, default_value_t = 30)]
+    pub episodes: u64,
+    #[command(flatten)]
+    pub playroom: PlayroomArgs,
+    /// Seed of the agent; episode k resets the environment with seed + k.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Name under which episode statistics are published (metrics/{agent}/episodes).
+    #[arg(long, default_value = "playroom")]
+    pub agent: String,
+}
+
+pub fn playroom(bus_args: &BusArgs, a: PlayroomAgentArgs) -> Result<()> {
+    let (bus, _presence) = bus_args.open_as("agent")?;
+    let mut env = a.remote.connect(&bus)?;
+    let cfg = a.playroom.config();
+    let kind = OptionKind::from(a.options);
+    let sessions: Option<SessionFactory> = match (kind, a.selection) {
+        (OptionKind::Selection, SelectionWhere::Local) => Some(local_sessions(
+            env.spec().abstractions.clone(),
+            cfg.selection.selector,
+        )),
+        _ => None,
+    };
+    let mut agent = PlayroomAgent::new(env.spec(), kind, cfg, a.seed, sessions)?;
+    let name = Name::new("agent", a.agent.clone())?;
+    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
+    println!("episode  return        steps  solved  options  steps/s");
+    for episode in 0..a.episodes {
+        let start = Instant::now();
+        let report = agent.episode(&mut env, Some(a.seed.wrapping_add(episode)))?;
+        let rec = &report.record;
+        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
+        let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
+        println!(
+            "{episode:>7}  {:>12.1}  {:>7}  {:>6}  {used:>7}  {rate:>8.0}",
+            rec.ret, rec.steps, report.solved
+        );
+        for o in &report.changes.created {
+            println!("         created option {o}");
+        }
+        for s in &report.changes.switches {
+            println!(
+                "         option {}: {} → {} (confidence {:.3}, {} trajectories)",
+                s.option, s.from, s.to, s.confidence, s.trajectories
+            );
+        }
+        stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
+    }
+    Ok(())
+}
