@@ -8,6 +8,8 @@ mod chaining_args;
 mod demo;
 mod experiment;
 mod library;
+mod playroom_agent;
+mod playroom_args;
 mod ps;
 mod report;
 mod serve;

@@ -6,6 +6,9 @@ mod abstraction_figures;
 mod chaining;
 mod chaining_figures;
 mod flat;
+mod playroom;
+mod playroom_skill;
+mod steps;
 
 use std::path::PathBuf;
 
@@ -28,6 +31,11 @@ pub enum ExperimentCommand {
     AbstractionAccuracy(abstraction::AccuracyArgs),
     /// Mean selection confidence for the correct abstraction (seed Fig. 4.7).
     AbstractionConfidence(abstraction::ConfidenceArgs),
+    /// One Playroom option learned alone with no, the given, or a selected abstraction
+    /// (seed Fig. 4.8).
+    PlayroomSkill(playroom_skill::PlayroomSkillArgs),
+    /// Overall Playroom learning curves of the four option kinds (seed Fig. 4.9).
+    Playroom(Box<playroom::PlayroomExperimentArgs>),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -102,6 +110,8 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
         ExperimentCommand::PinballChaining(a) => chaining::pinball_chaining(*a),
         ExperimentCommand::AbstractionAccuracy(a) => abstraction::abstraction_accuracy(a),
         ExperimentCommand::AbstractionConfidence(a) => abstraction::abstraction_confidence(a),
+        ExperimentCommand::PlayroomSkill(a) => playroom_skill::playroom_skill(a),
+        ExperimentCommand::Playroom(a) => playroom::playroom(*a),
     }
 }
 
