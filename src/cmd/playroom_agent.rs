@@ -1,12 +1,14 @@
 //! `skillbus agent playroom`: the Continuous Playroom agent (seed §4.2.1–4.2.2) against a
 //! remote Playroom; publishes every episode on `metrics/{agent}/episodes`.
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use skillbus_bus::msg::EpisodeStat;
-use skillbus_bus::{Env, Name};
+use skillbus_abstraction::service::RemoteSession;
+use skillbus_abstraction::{SelectionSession, SelectorConfig};
+use skillbus_bus::msg::{EpisodeStat, LibrarySource, SelectionParams, SelectionSetup};
+use skillbus_bus::{Bus, Env, Name};
 use skillbus_playroom::{OptionKind, PlayroomAgent, SessionFactory, local_sessions};
 
 use super::BusArgs;
@@ -18,6 +20,9 @@ use super::playroom_args::{OptionsArg, PlayroomArgs};
 pub enum SelectionWhere {
     /// In this process.
     Local,
+    /// In the abstraction-selection service on the bus (`skillbus serve abstraction`), one
+    /// session per option; the library is the one in the environment's spec.
+    Remote,
 }
 
 #[derive(Debug, Args)]
@@ -34,6 +39,9 @@ pub struct PlayroomAgentArgs {
     pub episodes: u64,
     #[command(flatten)]
     pub playroom: PlayroomArgs,
+    /// Seconds a remote selection request may take (`--selection remote`).
+    #[arg(long, default_value_t = 30.0)]
+    pub select_timeout: f64,
     /// Seed of the agent; episode k resets the environment with seed + k.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -51,6 +59,12 @@ pub fn playroom(bus_args: &BusArgs, a: PlayroomAgentArgs) -> Result<()> {
         (OptionKind::Selection, SelectionWhere::Local) => Some(local_sessions(
             env.spec().abstractions.clone(),
             cfg.selection.selector,
+        )),
+        (OptionKind::Selection, SelectionWhere::Remote) => Some(remote_sessions(
+            &bus,
+            &a.remote.env,
+            cfg.selection.selector,
+            Duration::from_secs_f64(a.remote.timeout.max(a.select_timeout)),
         )),
         _ => None,
     };
@@ -80,4 +94,38 @@ pub fn playroom(bus_args: &BusArgs, a: PlayroomAgentArgs) -> Result<()> {
         stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
     }
     Ok(())
+}
+
+/// Sessions in the selection service: each option opens its own (named by the bus and a
+/// counter), over the library of env `env`'s spec, with the parameters of `config`.
+fn remote_sessions(
+    bus: &Bus,
+    env: &str,
+    config: SelectorConfig,
+    timeout: Duration,
+) -> SessionFactory {
+    let bus = bus.clone();
+    let env = env.to_owned();
+    Box::new(move |target| {
+        let setup = SelectionSetup {
+            library: LibrarySource::Env(env.clone()),
+            state_dim: None,
+            num_actions: None,
+            params: SelectionParams {
+                rho: config.rho,
+                eta: config.eta,
+                gamma: config.gamma,
+                selection_order: config.selection_order,
+                prior: Vec::new(),
+                seed: config.seed,
+            },
+        };
+        let session = RemoteSession::new(&bus, setup, timeout);
+        tracing::info!(
+            "option {}: selection session {}",
+            target.name(),
+            session.id()
+        );
+        Ok(Box::new(session) as Box<dyn SelectionSession>)
+    })
 }

@@ -2,6 +2,7 @@
 //! `experiment playroom*` commands (defaults: seed §4.2.2).
 
 use clap::{Args, ValueEnum};
+use skillbus_abstraction::DecisionRule;
 use skillbus_playroom::{OptionKind, PlayroomConfig};
 
 /// How options learn (seed Fig. 4.9).
@@ -41,6 +42,15 @@ pub struct PlayroomArgs {
     /// Task episodes before the selection commitment rule is consulted (seed: 5).
     #[arg(long, default_value_t = 5)]
     pub select_after: u64,
+    /// Finished sample trajectories an option needs before it may commit (seed: 5).
+    #[arg(long, default_value_t = 5)]
+    pub select_min_trajectories: u64,
+    /// Posterior the best abstraction needs for the first commitment (seed: 0.95).
+    #[arg(long, default_value_t = 0.95)]
+    pub commit_confidence: f64,
+    /// Posterior another abstraction needs to replace the committed one (seed: 0.95).
+    #[arg(long, default_value_t = 0.95)]
+    pub switch_confidence: f64,
 }
 
 impl PlayroomArgs {
@@ -51,6 +61,11 @@ impl PlayroomArgs {
         };
         c.option.max_steps = self.option_max_steps;
         c.selection.after_episodes = self.select_after;
+        c.selection.rule = DecisionRule {
+            min_episodes: self.select_min_trajectories,
+            commit_confidence: self.commit_confidence,
+            switch_confidence: self.switch_confidence,
+        };
         c
     }
 }

@@ -2,7 +2,9 @@
 //! 17-abstraction library, `skillbus serve abstraction` ranks it, and a client streams optimal
 //! sample trajectories of one option target (as a learner's `SelectionSession` would): the
 //! service picks that target's pair abstraction. The command-line client does the same from
-//! trajectory files, and the service stops cleanly on SIGTERM.
+//! trajectory files, and the service stops cleanly on SIGTERM. A Playroom learner process using
+//! the service (`agent playroom --selection remote`) gives each option the abstraction the
+//! service chose for it.
 
 use std::time::Duration;
 
@@ -137,4 +139,105 @@ fn cli(hub: &Hub, args: &[&str]) -> Vec<String> {
         p.seen.join("\n")
     );
     p.seen.clone()
+}
+
+/// The session id the learner opened for each option, from its log.
+fn sessions_of(lines: &[String]) -> Vec<(String, String)> {
+    lines
+        .iter()
+        .filter_map(|l| {
+            let rest = l.split("option ").nth(1)?;
+            let (option, id) = rest.split_once(": selection session ")?;
+            Some((option.to_owned(), id.trim().to_owned()))
+        })
+        .collect()
+}
+
+/// A switch printed by `agent playroom`: (option, to, confidence, trajectories).
+fn switches_of(lines: &[String]) -> Vec<(String, String, String, String)> {
+    lines
+        .iter()
+        .filter_map(|l| {
+            let rest = l.trim().strip_prefix("option ")?;
+            let (option, rest) = rest.split_once(": ")?;
+            let (_, rest) = rest.split_once(" → ")?;
+            let (to, rest) = rest.split_once(" (confidence ")?;
+            let (confidence, rest) = rest.split_once(", ")?;
+            let trajectories = rest.strip_suffix(" trajectories)")?;
+            Some((
+                option.to_owned(),
+                to.to_owned(),
+                confidence.to_owned(),
+                trajectories.to_owned(),
+            ))
+        })
+        .collect()
+}
+
+#[test]
+fn a_playroom_learner_takes_the_abstraction_the_service_chose() {
+    let hub = Hub::new("abstraction-learner");
+    let mut sim = hub.spawn("sim", &["sim", "playroom", "--name", "pr"]);
+    sim.wait_for_line("serving the Continuous Playroom", WAIT);
+    let mut svc = hub.spawn("service", &["serve", "abstraction", "--name", "sel"]);
+    svc.wait_for_line("abstraction selection serving as sel", WAIT);
+    // Short episodes and a low commitment threshold, so that options commit within a few
+    // debug-build episodes (the seed's rule is 5 trajectories at 95 %).
+    let mut learner = hub.spawn(
+        "learner",
+        &[
+            "agent",
+            "playroom",
+            "--env",
+            "pr",
+            "--options",
+            "select",
+            "--selection",
+            "remote",
+            "--episodes",
+            "10",
+            "--max-steps",
+            "3000",
+            "--option-max-steps",
+            "300",
+            "--select-after",
+            "1",
+            "--select-min-trajectories",
+            "3",
+            "--commit-confidence",
+            "0.3",
+            "--switch-confidence",
+            "0.99",
+            "--agent",
+            "learner",
+        ],
+    );
+    assert!(
+        learner.wait_exit(Duration::from_secs(300)).success(),
+        "{}",
+        learner.seen.join("\n")
+    );
+    let sessions = sessions_of(&learner.seen);
+    let switches = switches_of(&learner.seen);
+    assert!(!sessions.is_empty(), "{}", learner.seen.join("\n"));
+    assert!(!switches.is_empty(), "{}", learner.seen.join("\n"));
+    // Every switch is to what the service chose for that option's session, at that number of
+    // trajectories and with that confidence; the service's log lines come in the same order.
+    for (option, to, confidence, trajectories) in &switches {
+        let id = &sessions
+            .iter()
+            .find(|(o, _)| o == option)
+            .unwrap_or_else(|| panic!("no session for option {option}"))
+            .1;
+        svc.wait_for_line(
+            &format!(
+                "session {id}: {trajectories} trajectories, chose {to} (confidence {confidence})"
+            ),
+            WAIT,
+        );
+    }
+    svc.term();
+    assert!(svc.wait_exit(WAIT).success());
+    sim.term();
+    assert!(sim.wait_exit(WAIT).success());
 }

@@ -108,6 +108,13 @@ impl SelectionService {
                     match handler.handle(req, Instant::now()) {
                         Ok(reply) => {
                             c.answered.fetch_add(1, Ordering::Relaxed);
+                            tracing::info!(
+                                "session {}: {} trajectories, chose {} (confidence {:.3})",
+                                reply.session.as_deref().unwrap_or("-"),
+                                reply.trajectories,
+                                reply.chosen_score().map_or("?", |s| s.name.as_str()),
+                                reply.confidence
+                            );
                             responder.reply(&reply);
                         }
                         Err(reason) => {
