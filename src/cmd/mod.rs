@@ -4,10 +4,12 @@ mod agent;
 mod bench;
 mod bus_args;
 mod chaining_args;
+mod cst;
 mod experiment;
 mod library;
 mod ps;
 mod report;
+mod serve;
 mod sim;
 mod skills;
 mod up;
@@ -44,6 +46,12 @@ pub enum Command {
     /// Benchmarks of the bus.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
+    /// Serve an algorithm on the bus (CST).
+    #[command(subcommand)]
+    Serve(serve::ServeCommand),
+    /// CST in process: segment trajectory files into a skill tree.
+    #[command(subcommand)]
+    Cst(cst::CstCommand),
     /// Run or inspect a skill library store (SQLite).
     #[command(subcommand)]
     Library(library::LibraryCommand),
@@ -66,6 +74,8 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Ps(a) => ps::run(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Up(a) => up::run(&cli.bus, a),
         Command::Bench(c) => bench::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Serve(c) => serve::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Cst(c) => cst::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),

@@ -3,6 +3,7 @@
 
 mod bad_messages;
 mod chaining;
+mod cst;
 mod learners;
 mod library;
 mod mesh;

@@ -36,6 +36,12 @@ pub enum CstError {
     Trajectory(#[from] skillbus_bus::msg::TrajectoryError),
     #[error(transparent)]
     Learn(#[from] LearnError),
+    #[error("policy fit: {0}")]
+    Ridge(#[from] crate::ridge::RidgeError),
+    #[error("skill of tree node {node}: {reason}")]
+    Skill { node: usize, reason: String },
+    #[error("{0}")]
+    Request(String),
 }
 
 /// Checks that `value` is finite and strictly positive.

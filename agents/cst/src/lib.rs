@@ -17,6 +17,9 @@
 //!   [`accuracy`]: scoring segmentations against them, the accuracy scenarios.
 //! * [`ridge`]: ridge regression with λ by k-fold cross-validation (a segment's policy fit to
 //!   continuous actions, seed §5.4.1).
+//! * [`skills`]: a merged tree's nodes as wire `SkillDef`s (value fit or policy fit,
+//!   initiation classifier, parent links); [`pipeline`]: trajectories → segments → tree →
+//!   skills under wire `SegmentParams` (what the service and the CLI run).
 
 pub mod accuracy;
 pub mod alignment;
@@ -28,6 +31,7 @@ pub mod merge;
 mod merge_stats;
 pub mod model;
 mod particle;
+pub mod pipeline;
 pub mod prior;
 pub mod region;
 pub mod resample;
@@ -35,6 +39,9 @@ pub mod returns;
 pub mod ridge;
 pub mod segment;
 pub mod segmenter;
+#[cfg(feature = "service")]
+pub mod service;
+pub mod skills;
 pub mod stats;
 pub mod synthetic;
 pub mod tree;
@@ -46,10 +53,12 @@ pub use error::CstError;
 pub use marginal::{Workspace, log_marginal, log_marginal_parts, posterior_mean};
 pub use merge::{ChainMerge, MergeConfig, log_partition, merge_chains, merge_log_odds};
 pub use model::Model;
+pub use pipeline::{CstSetup, EnvShape, TreeBuilder, prepare};
 pub use prior::{LengthPrior, NoisePrior};
 pub use region::Region;
 pub use ridge::{RidgeConfig, RidgeError, RidgeFit, fit_ridge};
 pub use segment::Segment;
 pub use segmenter::{Segmenter, StepControl};
+pub use skills::{ActionShape, Demonstration, SkillsConfig, skill_defs};
 pub use stats::SegmentStats;
 pub use tree::{SkillTree, TreeNode};

@@ -4,7 +4,7 @@
 //! example, the benches and the ruptures comparison; [`crate::accuracy`] scores against them.
 
 use rand::Rng;
-use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
+use skillbus_bus::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature, Trajectory};
 use skillbus_learn::AbstractionMap;
 
 use crate::basis::SegmentBasis;
@@ -110,19 +110,25 @@ pub fn abstraction_models(
     segment_order: u32,
     merge_order: u32,
 ) -> Result<Vec<Model>, CstError> {
+    abstractions(vars, merge_order)
+        .iter()
+        .map(|abs| Model::from_abstraction(AbstractionMap::new(abs, vars, 1)?, segment_order))
+        .collect()
+}
+
+/// The wire abstractions of [`abstraction_models`]: `x{i}` = state variable i over [0, 1] with
+/// a full Fourier basis of `order`.
+pub fn abstractions(vars: usize, order: u32) -> Vec<Abstraction> {
     (0..vars)
-        .map(|i| {
-            let abs = Abstraction {
-                name: format!("x{i}"),
-                features: vec![StateFeature::Var(i as u32)],
-                bounds: vec![(0.0, 1.0)],
-                actions: None,
-                fourier: FourierSpec {
-                    order: merge_order,
-                    kind: FourierKind::Full,
-                },
-            };
-            Model::from_abstraction(AbstractionMap::new(&abs, vars, 1)?, segment_order)
+        .map(|i| Abstraction {
+            name: format!("x{i}"),
+            features: vec![StateFeature::Var(i as u32)],
+            bounds: vec![(0.0, 1.0)],
+            actions: None,
+            fourier: FourierSpec {
+                order,
+                kind: FourierKind::Full,
+            },
         })
         .collect()
 }
@@ -346,4 +352,53 @@ pub fn skill_sequence<R: Rng + ?Sized>(rng: &mut R, vars: usize, segments: usize
         skills.push(Skill::random(rng, model));
     }
     skills
+}
+
+/// A demonstration through `skills` as a wire [`Trajectory`] with the skills in separate parts
+/// of the state space: the state is the `vars` variables of [`demonstration`] plus a last
+/// variable, the progress p = (k + i/len_k)/K through skill k of K (so skill k's states have
+/// p ∈ [k/K, (k+1)/K)), for initiation sets that can be told apart. Rewards
+/// r_t = y_t − γ y_{t+1} and r_T = y_T, with y the noisy targets of [`demonstration`], so the
+/// returns to the end are exactly y (seed eq. 5.5); the final state is one more step of the last
+/// skill. Actions are `Discrete(k)` for skill k. Returns the trajectory and its ground truth
+/// (states without the final one).
+pub fn located_demonstration<R: Rng + ?Sized>(
+    rng: &mut R,
+    skills: &[Skill],
+    vars: usize,
+    max_len: usize,
+    noise: f64,
+    gamma: f64,
+    id: &str,
+) -> (Trajectory, Instance) {
+    let mut inst = demonstration(rng, skills, vars, max_len, noise);
+    let mut bounds = vec![0];
+    bounds.extend_from_slice(&inst.changepoints);
+    bounds.push(inst.targets.len());
+    let k_total = skills.len() as f64;
+    let mut actions = Vec::with_capacity(inst.targets.len());
+    for (k, w) in bounds.windows(2).enumerate() {
+        let len = (w[1] - w[0]) as f64;
+        for (i, state) in inst.states[w[0]..w[1]].iter_mut().enumerate() {
+            state.push((k as f64 + i as f64 / len) / k_total);
+            actions.push(Action::Discrete(k as u32));
+        }
+    }
+    let rewards: Vec<f64> = (0..inst.targets.len())
+        .map(|t| inst.targets[t] - gamma * inst.targets.get(t + 1).copied().unwrap_or(0.0))
+        .collect();
+    let mut states = inst.states.clone();
+    let mut last: Vec<f64> = (0..vars).map(|_| rng.random::<f64>()).collect();
+    last.push(1.0);
+    states.push(last);
+    let trajectory = Trajectory {
+        id: id.to_owned(),
+        source: "synthetic".to_owned(),
+        env: "synthetic".to_owned(),
+        states,
+        actions,
+        rewards,
+        terminal: true,
+    };
+    (trajectory, inst)
 }

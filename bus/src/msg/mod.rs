@@ -4,12 +4,16 @@
 //! (`skillbus.<Type>`) and version; the codec puts both on the wire and refuses a payload whose
 //! schema or version differs from the one the receiver expects.
 
+mod cst;
 mod env;
 mod library;
 mod process;
 mod skill;
 mod stat;
 
+pub use cst::{
+    ModelLibrary, SegmentInfo, SegmentParams, SegmentReply, SegmentRequest, TrajectorySegments,
+};
 pub use env::{
     Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,
     TrajectoryError, Transition, VarSpec,
@@ -74,4 +78,6 @@ message! {
     EnvList => "skillbus.EnvList" / 1,
     LogPage => "skillbus.LogPage" / 1,
     LibraryStats => "skillbus.LibraryStats" / 1,
+    SegmentRequest => "skillbus.SegmentRequest" / 1,
+    SegmentReply => "skillbus.SegmentReply" / 1,
 }
