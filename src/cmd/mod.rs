@@ -5,6 +5,7 @@ mod agent;
 mod bench;
 mod bus_args;
 mod chaining_args;
+mod cst;
 mod demo;
 mod experiment;
 mod library;
@@ -49,12 +50,15 @@ pub enum Command {
     /// Benchmarks of the bus.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
-    /// Serve an algorithm on the bus (abstraction selection).
+    /// Serve an algorithm on the bus (abstraction selection, CST).
     #[command(subcommand)]
     Serve(serve::ServeCommand),
     /// Ask the abstraction-selection service; write Playroom sample trajectories.
     #[command(subcommand)]
     Abstraction(abstraction::AbstractionCommand),
+    /// CST in process: segment trajectory files into a skill tree.
+    #[command(subcommand)]
+    Cst(cst::CstCommand),
     /// Run or inspect a skill library store (SQLite).
     #[command(subcommand)]
     Library(library::LibraryCommand),
@@ -82,6 +86,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Bench(c) => bench::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
         Command::Serve(c) => serve::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
         Command::Abstraction(c) => abstraction::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
+        Command::Cst(c) => cst::run(&cli.bus, c).map(|()| ExitCode::SUCCESS),
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),

@@ -5,6 +5,7 @@
 //! schema or version differs from the one the receiver expects.
 
 mod abstraction;
+mod cst;
 mod env;
 mod library;
 mod process;
@@ -14,6 +15,9 @@ mod stat;
 pub use abstraction::{
     AbstractionScore, FitScore, InitialWeights, LibrarySource, SelectionParams, SelectionReply,
     SelectionRequest, SelectionSetup,
+};
+pub use cst::{
+    ModelLibrary, SegmentInfo, SegmentParams, SegmentReply, SegmentRequest, TrajectorySegments,
 };
 pub use env::{
     Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,
@@ -81,4 +85,6 @@ message! {
     LibraryStats => "skillbus.LibraryStats" / 1,
     SelectionRequest => "skillbus.SelectionRequest" / 1,
     SelectionReply => "skillbus.SelectionReply" / 1,
+    SegmentRequest => "skillbus.SegmentRequest" / 1,
+    SegmentReply => "skillbus.SegmentReply" / 1,
 }
