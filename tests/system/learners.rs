@@ -1,5 +1,6 @@
 //! Learners as processes: `skillbus agent flat` against a simulator process publishes its
-//! episodes on the bus, and `skillbus experiment pinball-flat` writes CSVs and figures.
+//! episodes on the bus; `skillbus experiment pinball-flat`/`pinball-chaining` write CSVs and
+//! figures; `skillbus experiment pinball-cst` segments and merges the demonstration pairs.
 
 use std::sync::mpsc;
 use std::time::Duration;
@@ -162,4 +163,61 @@ fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
         "{:?}",
         p.seen
     );
+}
+
+#[test]
+fn pinball_cst_segments_and_merges_demonstration_pairs() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cst");
+    let demos = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results/pinball-demos");
+    let args: Vec<String> = [
+        "experiment",
+        "pinball-cst",
+        "--config",
+        "hard-two",
+        "--pairs",
+        "2",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .chain(["--demos".into(), demos.display().to_string()])
+    .chain(["--out".into(), out.display().to_string()])
+    .collect();
+    let mut p = Proc::spawn("experiment-cst", &args, &[]);
+    assert!(
+        p.wait_exit(Duration::from_secs(300)).success(),
+        "{}",
+        p.seen.join("\n")
+    );
+    for k in 1..=2 {
+        let tree = std::fs::read_to_string(out.join(format!("tree-{k}.csv"))).unwrap();
+        let nodes = tree.lines().count() - 1;
+        assert!(nodes >= 1, "{tree}");
+        let segs = std::fs::read_to_string(out.join(format!("segments-{k}.csv"))).unwrap();
+        // Per trajectory: segments tile its steps in order, each in a node of the tree, and
+        // there are few of them (not one per step).
+        let mut next = [0usize; 2];
+        let mut count = [0usize; 2];
+        for line in segs.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            let (c, start, end): (usize, usize, usize) = (
+                f[1].parse().unwrap(),
+                f[4].parse().unwrap(),
+                f[5].parse().unwrap(),
+            );
+            assert_eq!(start, next[c], "{segs}");
+            assert!(end > start, "{segs}");
+            assert!(f[8].parse::<usize>().unwrap() < nodes, "{segs}");
+            next[c] = end;
+            count[c] += 1;
+        }
+        assert!(next.iter().all(|&n| n > 100), "{segs}");
+        assert!(count.iter().all(|&n| (1..10).contains(&n)), "{segs}");
+        let mut figs = vec![format!("segments-{k}.png"), format!("skills-{k}.png")];
+        figs.extend((0..nodes).map(|n| format!("initiation-{k}-{n}.png")));
+        for fig in figs {
+            assert!(out.join(&fig).metadata().unwrap().len() > 1000, "{fig}");
+        }
+    }
+    assert!(out.join("trees.csv").exists());
 }

@@ -76,7 +76,7 @@ impl Sample {
 }
 
 /// Fraction of the 25 sampled velocities at (x, y) inside the effective set.
-fn coverage(own: &Classifier, excluded: &[Classifier], x: f64, y: f64) -> f64 {
+pub(super) fn coverage(own: &Classifier, excluded: &[Classifier], x: f64, y: f64) -> f64 {
     const V: [f64; 5] = [-1.0, -0.5, 0.0, 0.5, 1.0];
     let inside = |c: &Classifier, s: &[f64]| accepts(c, s).unwrap_or(false);
     let mut n = 0;

@@ -3,6 +3,9 @@
 
 mod chaining;
 mod chaining_figures;
+mod cst;
+mod cst_initiation;
+mod cst_segment;
 mod flat;
 
 use std::path::PathBuf;
@@ -15,12 +18,17 @@ use skillbus_sim::pinball::{PinballConfig, Rules};
 use super::sim::RulesArg;
 
 #[derive(Debug, Subcommand)]
+// The variants are the subcommands' names (`pinball-…`), so they share the prefix.
+#[allow(clippy::enum_variant_names)]
 pub enum ExperimentCommand {
     /// The flat (no options) Sarsa learner on Pinball (seed §3.3.1's baseline).
     PinballFlat(flat::PinballFlatArgs),
     /// Flat, skill-chaining and given-options agents on Pinball side by side (seed Fig. 3.4
     /// and 3.7), with a sample trajectory (Fig. 3.5) and initiation sets (Fig. 3.6).
     PinballChaining(Box<chaining::PinballChainingArgs>),
+    /// CST on the Pinball demonstration pairs (seed §5.3.1): segmentation with the alignment
+    /// bias, merging into skill trees, seed Fig. 5.7.
+    PinballCst(cst::PinballCstArgs),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -93,6 +101,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
     match cmd {
         ExperimentCommand::PinballFlat(a) => flat::pinball_flat(a),
         ExperimentCommand::PinballChaining(a) => chaining::pinball_chaining(*a),
+        ExperimentCommand::PinballCst(a) => cst::pinball_cst(a),
     }
 }
 
