@@ -5,6 +5,9 @@ mod abstraction;
 mod abstraction_figures;
 mod chaining;
 mod chaining_figures;
+mod cst;
+mod cst_initiation;
+mod cst_segment;
 mod flat;
 mod playroom;
 mod playroom_skill;
@@ -36,6 +39,9 @@ pub enum ExperimentCommand {
     PlayroomSkill(playroom_skill::PlayroomSkillArgs),
     /// Overall Playroom learning curves of the four option kinds (seed Fig. 4.9).
     Playroom(Box<playroom::PlayroomExperimentArgs>),
+    /// CST on the Pinball demonstration pairs (seed §5.3.1): segmentation with the alignment
+    /// bias, merging into skill trees, seed Fig. 5.7.
+    PinballCst(cst::PinballCstArgs),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -112,6 +118,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
         ExperimentCommand::AbstractionConfidence(a) => abstraction::abstraction_confidence(a),
         ExperimentCommand::PlayroomSkill(a) => playroom_skill::playroom_skill(a),
         ExperimentCommand::Playroom(a) => playroom::playroom(*a),
+        ExperimentCommand::PinballCst(a) => cst::pinball_cst(a),
     }
 }
 
