@@ -33,4 +33,6 @@ pub enum BusError {
     Codec(#[from] CodecError),
     #[error(transparent)]
     Key(#[from] KeyError),
+    #[error("cannot start the worker thread {name}: {reason}")]
+    Thread { name: String, reason: String },
 }

@@ -39,7 +39,17 @@ fn the_service_picks_the_pair_abstraction_of_the_sampled_target() {
     let hub = Hub::new("abstraction");
     let mut sim = hub.spawn("sim", &["sim", "playroom", "--name", "playroom"]);
     sim.wait_for_line("serving the Continuous Playroom", WAIT);
-    let mut svc = hub.spawn("service", &["serve", "abstraction", "--name", "sel"]);
+    let mut svc = hub.spawn(
+        "service",
+        &[
+            "serve",
+            "abstraction",
+            "--name",
+            "sel",
+            "--spec-timeout",
+            "15",
+        ],
+    );
     svc.wait_for_line("abstraction selection serving as sel", WAIT);
 
     let setup = SelectionSetup {
@@ -179,7 +189,17 @@ fn a_playroom_learner_takes_the_abstraction_the_service_chose() {
     let hub = Hub::new("abstraction-learner");
     let mut sim = hub.spawn("sim", &["sim", "playroom", "--name", "pr"]);
     sim.wait_for_line("serving the Continuous Playroom", WAIT);
-    let mut svc = hub.spawn("service", &["serve", "abstraction", "--name", "sel"]);
+    let mut svc = hub.spawn(
+        "service",
+        &[
+            "serve",
+            "abstraction",
+            "--name",
+            "sel",
+            "--spec-timeout",
+            "15",
+        ],
+    );
     svc.wait_for_line("abstraction selection serving as sel", WAIT);
     // Short episodes and a low commitment threshold, so that options commit within a few
     // debug-build episodes (the seed's rule is 5 trajectories at 95 %).

@@ -7,11 +7,13 @@ mod publish;
 mod query;
 mod queryable;
 mod subscribe;
+mod worker;
 
 pub use publish::Publisher;
 pub use query::{Querier, Reply};
 pub use queryable::{Queryable, Request, Responder};
 pub use subscribe::{Subscriber, Update};
+pub use worker::{WorkerQueryable, WorkerStats};
 
 use std::collections::HashSet;
 use std::sync::Mutex;

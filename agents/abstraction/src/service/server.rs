@@ -1,14 +1,13 @@
 //! `SelectionService`: abstraction selection on the bus. One queryable on `abstraction/select`
-//! (declared complete, so a query reaches one service) hands each request to a worker thread
-//! that owns the sessions, computes, and replies; counters say what was answered and refused.
+//! (declared complete, so a query reaches one service) on a `bus::endpoints::WorkerQueryable`:
+//! its worker thread owns the sessions, computes, and replies; counters say what was answered
+//! and refused, and how many sessions are open.
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc;
-use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use skillbus_bus::endpoints::{Queryable, Responder};
+use skillbus_bus::endpoints::WorkerQueryable;
 use skillbus_bus::msg::{SelectionReply, SelectionRequest};
 use skillbus_bus::{Bus, BusError};
 
@@ -45,8 +44,6 @@ impl ServiceConfig {
 pub enum ServiceError {
     #[error(transparent)]
     Bus(#[from] BusError),
-    #[error("cannot start the selection worker thread: {0}")]
-    Thread(std::io::Error),
 }
 
 /// What a service has done so far.
@@ -64,90 +61,59 @@ pub struct ServiceStats {
 }
 
 #[derive(Debug, Default)]
-struct Counters {
-    requests: AtomicU64,
-    answered: AtomicU64,
-    refused: AtomicU64,
-    sessions_open: AtomicU64,
-    sessions_opened: AtomicU64,
-    sessions_expired: AtomicU64,
+struct SessionCounters {
+    open: AtomicU64,
+    opened: AtomicU64,
+    expired: AtomicU64,
 }
-
-type Job = (SelectionRequest, Responder<SelectionReply>);
 
 /// A running service. Dropping it (or [`SelectionService::shutdown`]) withdraws it from the
 /// bus and lets the worker finish the requests it was given.
 #[derive(Debug)]
 pub struct SelectionService {
-    queryable: Option<Queryable<SelectionRequest, SelectionReply>>,
-    jobs: Option<mpsc::Sender<Job>>,
-    worker: Option<JoinHandle<()>>,
-    counters: Arc<Counters>,
+    worker: WorkerQueryable<SelectionRequest, SelectionReply>,
+    sessions: Arc<SessionCounters>,
     name: String,
 }
 
-const SHUTTING_DOWN: &str = "the abstraction-selection service is shutting down";
-
 impl SelectionService {
     /// Serves `abstraction/select` on `bus`.
+    ///
+    /// # Errors
+    /// The queryable cannot be declared or the worker not started.
     pub fn start(bus: &Bus, config: ServiceConfig) -> Result<SelectionService, ServiceError> {
-        let counters = Arc::new(Counters::default());
-        let (jobs, rx) = mpsc::channel::<Job>();
+        let sessions = Arc::new(SessionCounters::default());
         let mut handler = Handler::new(
             config.name.clone(),
             Sessions::new(config.idle_timeout, config.max_sessions),
             bus.clone(),
             config.spec_timeout,
         );
-        let c = counters.clone();
-        let worker = std::thread::Builder::new()
-            .name("abstraction-select".into())
-            .spawn(move || {
-                for (req, responder) in rx {
-                    c.requests.fetch_add(1, Ordering::Relaxed);
-                    match handler.handle(req, Instant::now()) {
-                        Ok(reply) => {
-                            c.answered.fetch_add(1, Ordering::Relaxed);
-                            tracing::info!(
-                                "session {}: {} trajectories, chose {} (confidence {:.3})",
-                                reply.session.as_deref().unwrap_or("-"),
-                                reply.trajectories,
-                                reply.chosen_score().map_or("?", |s| s.name.as_str()),
-                                reply.confidence
-                            );
-                            responder.reply(&reply);
-                        }
-                        Err(reason) => {
-                            c.refused.fetch_add(1, Ordering::Relaxed);
-                            tracing::debug!("refused a selection request: {reason}");
-                            responder.reply_err(&reason);
-                        }
-                    }
-                    let s = &handler.sessions;
-                    c.sessions_opened.store(s.opened(), Ordering::Relaxed);
-                    c.sessions_open.store(s.len() as u64, Ordering::Relaxed);
-                    c.sessions_expired.store(s.expired(), Ordering::Relaxed);
-                }
-            })
-            .map_err(ServiceError::Thread)?;
-        let tx = jobs.clone();
-        let queryable = bus.serve_deferred::<SelectionRequest, SelectionReply, _>(
+        let c = sessions.clone();
+        let worker = bus.serve_on_worker(
             bus.keys().abstraction_select(),
-            true,
-            move |req, responder| match req.body {
-                Some(body) => {
-                    if let Err(mpsc::SendError((_, r))) = tx.send((body, responder)) {
-                        r.reply_err(SHUTTING_DOWN);
-                    }
+            "abstraction-select",
+            move |req: SelectionRequest| {
+                let result = handler.handle(req, Instant::now());
+                if let Ok(reply) = &result {
+                    tracing::info!(
+                        "session {}: {} trajectories, chose {} (confidence {:.3})",
+                        reply.session.as_deref().unwrap_or("-"),
+                        reply.trajectories,
+                        reply.chosen_score().map_or("?", |s| s.name.as_str()),
+                        reply.confidence
+                    );
                 }
-                None => responder.reply_err("abstraction/select takes a SelectionRequest body"),
+                let s = &handler.sessions;
+                c.opened.store(s.opened(), Ordering::Relaxed);
+                c.open.store(s.len() as u64, Ordering::Relaxed);
+                c.expired.store(s.expired(), Ordering::Relaxed);
+                result
             },
         )?;
         Ok(SelectionService {
-            queryable: Some(queryable),
-            jobs: Some(jobs),
-            worker: Some(worker),
-            counters,
+            worker,
+            sessions,
             name: config.name,
         })
     }
@@ -158,36 +124,21 @@ impl SelectionService {
     }
 
     pub fn stats(&self) -> ServiceStats {
-        let c = &self.counters;
+        let w = self.worker.stats();
         let load = |a: &AtomicU64| a.load(Ordering::Relaxed);
         ServiceStats {
-            requests: load(&c.requests),
-            answered: load(&c.answered),
-            refused: load(&c.refused),
-            undecodable: self.queryable.as_ref().map_or(0, |q| q.bad_requests()),
-            sessions_open: load(&c.sessions_open),
-            sessions_opened: load(&c.sessions_opened),
-            sessions_expired: load(&c.sessions_expired),
+            requests: w.requests,
+            answered: w.answered,
+            refused: w.refused,
+            undecodable: w.undecodable,
+            sessions_open: load(&self.sessions.open),
+            sessions_opened: load(&self.sessions.opened),
+            sessions_expired: load(&self.sessions.expired),
         }
     }
 
     /// Withdraws the service and waits for the worker to finish its queue.
-    pub fn shutdown(mut self) {
-        self.stop();
-    }
-
-    fn stop(&mut self) {
-        // Undeclare first (the queryable holds a sender), then close the queue.
-        self.queryable = None;
-        self.jobs = None;
-        if let Some(w) = self.worker.take() {
-            let _ = w.join();
-        }
-    }
-}
-
-impl Drop for SelectionService {
-    fn drop(&mut self) {
-        self.stop();
+    pub fn shutdown(self) {
+        self.worker.shutdown();
     }
 }

@@ -1,14 +1,10 @@
-//! `CstService`: `cst/segment` on the bus. The queryable hands each request to a worker thread
-//! that segments and replies; counters say what was answered and refused; undecodable bodies
+//! `CstService`: `cst/segment` on the bus, a `bus::endpoints::WorkerQueryable` whose worker
+//! thread segments and replies; counters say what was answered and refused; undecodable bodies
 //! are answered with an error by the bus layer and counted.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::mpsc;
-use std::thread::JoinHandle;
 use std::time::Duration;
 
-use skillbus_bus::endpoints::{Queryable, Responder};
+use skillbus_bus::endpoints::{WorkerQueryable, WorkerStats};
 use skillbus_bus::msg::{SegmentReply, SegmentRequest};
 use skillbus_bus::{Bus, BusError};
 
@@ -43,31 +39,12 @@ pub enum ServiceError {
 }
 
 /// What the service has done so far.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct ServiceStats {
-    pub requests: u64,
-    pub answered: u64,
-    pub refused: u64,
-    /// Request bodies that could not be decoded.
-    pub undecodable: u64,
-}
-
-#[derive(Debug, Default)]
-struct Counters {
-    requests: AtomicU64,
-    answered: AtomicU64,
-    refused: AtomicU64,
-}
-
-type Job = (SegmentRequest, Responder<SegmentReply>);
+pub type ServiceStats = WorkerStats;
 
 /// A running service; dropping it withdraws it and lets the worker finish its queue.
 #[derive(Debug)]
 pub struct CstService {
-    queryable: Option<Queryable<SegmentRequest, SegmentReply>>,
-    jobs: Option<mpsc::Sender<Job>>,
-    worker: Option<JoinHandle<()>>,
-    counters: Arc<Counters>,
+    worker: WorkerQueryable<SegmentRequest, SegmentReply>,
     name: String,
 }
 
@@ -77,47 +54,14 @@ impl CstService {
     /// # Errors
     /// The queryable cannot be declared or the worker not started.
     pub fn start(bus: &Bus, config: ServiceConfig) -> Result<CstService, ServiceError> {
-        let counters = Arc::new(Counters::default());
-        let (jobs, rx) = mpsc::channel::<Job>();
         let mut handler = Handler::new(config.name.clone(), bus.clone(), config.spec_timeout);
-        let c = counters.clone();
-        let worker = std::thread::Builder::new()
-            .name("cst-segment".into())
-            .spawn(move || {
-                for (req, responder) in rx {
-                    c.requests.fetch_add(1, Ordering::Relaxed);
-                    match handler.handle(&req) {
-                        Ok(reply) => {
-                            c.answered.fetch_add(1, Ordering::Relaxed);
-                            responder.reply(&reply);
-                        }
-                        Err(reason) => {
-                            c.refused.fetch_add(1, Ordering::Relaxed);
-                            tracing::debug!("refused a segment request: {reason}");
-                            responder.reply_err(&reason);
-                        }
-                    }
-                }
-            })
-            .map_err(ServiceError::Thread)?;
-        let tx = jobs.clone();
-        let queryable = bus.serve_deferred::<SegmentRequest, SegmentReply, _>(
+        let worker = bus.serve_on_worker(
             bus.keys().cst_segment(),
-            true,
-            move |req, responder| match req.body {
-                Some(body) => {
-                    if let Err(mpsc::SendError((_, r))) = tx.send((body, responder)) {
-                        r.reply_err("the CST service is shutting down");
-                    }
-                }
-                None => responder.reply_err("cst/segment takes a SegmentRequest body"),
-            },
+            "cst-segment",
+            move |req: SegmentRequest| handler.handle(&req),
         )?;
         Ok(CstService {
-            queryable: Some(queryable),
-            jobs: Some(jobs),
-            worker: Some(worker),
-            counters,
+            worker,
             name: config.name,
         })
     }
@@ -127,31 +71,11 @@ impl CstService {
     }
 
     pub fn stats(&self) -> ServiceStats {
-        let c = &self.counters;
-        ServiceStats {
-            requests: c.requests.load(Ordering::Relaxed),
-            answered: c.answered.load(Ordering::Relaxed),
-            refused: c.refused.load(Ordering::Relaxed),
-            undecodable: self.queryable.as_ref().map_or(0, |q| q.bad_requests()),
-        }
+        self.worker.stats()
     }
 
     /// Withdraws the service and waits for the worker to finish its queue.
-    pub fn shutdown(mut self) {
-        self.stop();
-    }
-
-    fn stop(&mut self) {
-        self.queryable = None;
-        self.jobs = None;
-        if let Some(w) = self.worker.take() {
-            let _ = w.join();
-        }
-    }
-}
-
-impl Drop for CstService {
-    fn drop(&mut self) {
-        self.stop();
+    pub fn shutdown(self) {
+        self.worker.shutdown();
     }
 }
