@@ -118,6 +118,7 @@ fn remote_sessions(
                 selection_order: config.selection_order,
                 prior: Vec::new(),
                 seed: config.seed,
+                sample_count: config.sample_count,
             },
         };
         let session = RemoteSession::new(&bus, setup, timeout);

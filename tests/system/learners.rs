@@ -175,7 +175,7 @@ fn experiment_args(name: &str, extra: &[&str], out: &std::path::Path) -> Vec<Str
         .collect()
 }
 
-/// Checks `accuracy.csv`: the header, `rows` rows of 15 fields, fractions that are
+/// Checks `accuracy.csv`: the header, `rows` rows of 16 fields, fractions that are
 /// correct/runs inside their Wilson interval, posteriors in [0, 1]; returns the rows' fields.
 fn check_accuracy_csv(path: &std::path::Path, rows: usize, runs: usize) -> Vec<Vec<String>> {
     let csv = std::fs::read_to_string(path).unwrap();
@@ -183,14 +183,16 @@ fn check_accuracy_csv(path: &std::path::Path, rows: usize, runs: usize) -> Vec<V
     assert_eq!(
         lines.next().unwrap(),
         "condition,policy,rho,order,trajectories,runs,correct,fraction,lo95,hi95,\
-         mean_correct_posterior,correct_posterior_ci95,mean_confidence,mean_samples,cut"
+         mean_correct_posterior,correct_posterior_ci95,mean_confidence,mean_samples,cut,\
+         sample_count"
     );
     let fields: Vec<Vec<String>> = lines
         .map(|l| l.split(',').map(str::to_owned).collect())
         .collect();
     assert_eq!(fields.len(), rows, "{csv}");
     for f in &fields {
-        assert_eq!(f.len(), 15, "{f:?}");
+        assert_eq!(f.len(), 16, "{f:?}");
+        assert_eq!(f[15], "kish", "the default sample count: {f:?}");
         let num = |i: usize| f[i].parse::<f64>().unwrap();
         assert_eq!(num(5), runs as f64, "{f:?}");
         assert_eq!(num(7), num(6) / num(5), "{f:?}");

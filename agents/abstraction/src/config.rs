@@ -1,6 +1,7 @@
 //! Parameters of abstraction selection, with the seed's §4.2.2–4.3 values as defaults.
 
 use crate::error::SelectError;
+pub use skillbus_bus::msg::SampleCount;
 
 /// Default regularisation η (seed §4.2.2: "η = 0.0001").
 pub const DEFAULT_ETA: f64 = 1e-4;
@@ -24,6 +25,10 @@ pub struct SelectorConfig {
     pub selection_order: Option<u32>,
     /// Seed of the per-abstraction generators that draw `StateFeature::Random` values.
     pub seed: u64,
+    /// The sample size n of the likelihood and of the BIC penalty (m, or an effective size
+    /// of the ρ̄ weights); see [`SampleCount`] and [`crate::fit`]. Default: Kish's effective
+    /// size (the seed's literal m lets the null abstraction win on random-policy trajectories).
+    pub sample_count: SampleCount,
 }
 
 impl Default for SelectorConfig {
@@ -34,6 +39,7 @@ impl Default for SelectorConfig {
             eta: DEFAULT_ETA,
             selection_order: None,
             seed: 0,
+            sample_count: SampleCount::default(),
         }
     }
 }
@@ -92,6 +98,7 @@ mod tests {
     fn defaults_are_the_seeds_and_ranges_are_checked() {
         let c = SelectorConfig::default();
         assert_eq!((c.gamma, c.rho, c.eta), (1.0, 0.95, 1e-4));
+        assert_eq!(c.sample_count, SampleCount::Kish);
         assert!(c.validate().is_ok());
         for bad in [
             SelectorConfig { rho: 0.0, ..c },

@@ -139,6 +139,7 @@ mod tests {
                     log_likelihood_full: bic,
                     bic,
                     samples: 10,
+                    effective_samples: 10.0,
                     parameters: 1,
                 };
                 (format!("a{i}"), 1, Ok(f))

@@ -15,9 +15,21 @@
 //!
 //! **Log space.** With β = m/e, −(β/2)e is exactly −m/2, and (m/2) ln β = (m/2)(ln m − ln e),
 //! so the log-likelihood is formed from ln e without forming β (which may overflow).
+//!
+//! **The sample size** ([`SampleCount`]). Fig. 4.2 counts every sample: β = m/e, ll =
+//! −m/2 + (m/2) ln β, penalty ½|Φ| ln m. That is the maximum likelihood of eq. 4.5's model, in
+//! which sample j has variance (βρ̄_j)⁻¹, but with ρ < 1 e rests on the last ≈ 1/(1−ρ) samples
+//! of each trajectory (ρ̄_j = ρ^(m_i−j+1) underflows to nothing for the others) while the
+//! likelihood and the penalty still grow with all m. The alternative reads ρ̄_j as the fraction
+//! of sample j that counts (a weighted likelihood Σ_j ρ̄_j ln N(R_j; w·φ_j, β⁻¹)): β = Σρ̄/e,
+//! the precision of a sample of weight 1, and ll = −n/2 + (n/2) ln β, penalty ½|Φ| ln n with n
+//! = Σρ̄ ([`SampleCount::WeightSum`]) or with the weights rescaled to sum to Kish's effective
+//! size n = (Σρ̄)²/Σρ̄² ([`SampleCount::Kish`]; β is unchanged by that rescaling, −(β/2)e'
+//! is −n/2 again). All three coincide when every ρ = 1.
 
 use nalgebra::{DMatrix, DVector};
 
+use crate::config::SampleCount;
 use crate::error::SelectError;
 use crate::statistics::Statistics;
 
@@ -34,17 +46,20 @@ pub struct Fit {
     pub error_tolerance: f64,
     /// `error_raw` was at or below its rounding bound (a numerically perfect fit).
     pub floored: bool,
-    /// ln β = ln m − ln e (Fig. 4.2 line 18).
+    /// ln β = ln N − ln e (Fig. 4.2 line 18; N = m, or Σ ρ̄ for an effective count).
     pub ln_beta: f64,
-    /// ll = −(β/2) e + (m/2) ln β (Fig. 4.2 line 20: eq. 4.5 without the terms common to
-    /// every abstraction).
+    /// ll = −n/2 + (n/2) ln β (Fig. 4.2 line 20 with n = m: eq. 4.5 without the terms common
+    /// to every abstraction).
     pub log_likelihood: f64,
-    /// Eq. 4.5 in full: ll − (m/2) ln 2π + ½ Σ ln ρ̄_j.
+    /// Eq. 4.5 in full: ll − (n/2) ln 2π, plus ½ Σ ln ρ̄_j for n = m (the weighted likelihood
+    /// has no such term).
     pub log_likelihood_full: f64,
-    /// BIC = ll − ½ |Φ_i| ln m (eq. 4.1; Fig. 4.2 line 21).
+    /// BIC = ll − ½ |Φ_i| ln n (eq. 4.1; Fig. 4.2 line 21).
     pub bic: f64,
     /// m.
     pub samples: u64,
+    /// n of the likelihood and the penalty: m, Σ ρ̄ or (Σ ρ̄)²/Σ ρ̄² ([`SampleCount`]).
+    pub effective_samples: f64,
     /// |Φ_i|, the parameter count of eq. 4.1 as the seed's figure counts it (the weights; β is
     /// common to every abstraction and left out).
     pub parameters: usize,
@@ -57,7 +72,7 @@ impl Fit {
     }
 }
 
-/// Fits `stats` with regularisation `eta`; `name` labels errors.
+/// Fits `stats` with regularisation `eta` and sample size `count`; `name` labels errors.
 ///
 /// Solves by Cholesky: A + ηI is symmetric positive semi-definite (definite for η > 0), so a
 /// failed factorisation or a numerically zero pivot means a singular system (see [`solve_spd`]).
@@ -65,7 +80,12 @@ impl Fit {
 /// # Errors
 /// [`SelectError::EmptyData`] without samples, [`SelectError::Singular`] for a (numerically)
 /// singular A + ηI, [`SelectError::Parameter`] for a bad η.
-pub fn fit(stats: &Statistics, eta: f64, name: &str) -> Result<Fit, SelectError> {
+pub fn fit(
+    stats: &Statistics,
+    eta: f64,
+    count: SampleCount,
+    name: &str,
+) -> Result<Fit, SelectError> {
     crate::config::check_eta(eta)?;
     if stats.is_empty() {
         return Err(SelectError::EmptyData(
@@ -110,13 +130,22 @@ pub fn fit(stats: &Statistics, eta: f64, name: &str) -> Result<Fit, SelectError>
     } else {
         error_raw
     };
-    let mf = m as f64;
-    let ln_m = mf.ln();
-    let ln_beta = ln_m - error.ln();
-    let log_likelihood = -0.5 * mf + 0.5 * mf * ln_beta;
+    let n = stats.sample_size(count);
+    if n.is_nan() || n <= 0.0 {
+        return Err(SelectError::EmptyData(
+            "the weights of the samples sum to zero (every ρ̄ underflowed)",
+        ));
+    }
+    let ln_n = n.ln();
+    let ln_beta = stats.precision_count(count).ln() - error.ln();
+    let log_likelihood = -0.5 * n + 0.5 * n * ln_beta;
+    let heteroscedastic = match count {
+        SampleCount::Samples => 0.5 * stats.log_rho_bar(),
+        SampleCount::WeightSum | SampleCount::Kish => 0.0,
+    };
     let log_likelihood_full =
-        log_likelihood - 0.5 * mf * std::f64::consts::TAU.ln() + 0.5 * stats.log_rho_bar();
-    let bic = log_likelihood - 0.5 * q as f64 * ln_m;
+        log_likelihood - 0.5 * n * std::f64::consts::TAU.ln() + heteroscedastic;
+    let bic = log_likelihood - 0.5 * q as f64 * ln_n;
     Ok(Fit {
         weights: w,
         error,
@@ -128,6 +157,7 @@ pub fn fit(stats: &Statistics, eta: f64, name: &str) -> Result<Fit, SelectError>
         log_likelihood_full,
         bic,
         samples: m,
+        effective_samples: n,
         parameters: q,
     })
 }
@@ -183,7 +213,7 @@ mod tests {
     fn constant_feature_fit_is_the_weighted_mean() {
         // φ ≡ 1, γ = 1, ρ = 1: returns 3, 2, 1 (rewards 1 each); w = mean = 2, e = 2.
         let s = stats(&[(&[1.0], 1.0), (&[1.0], 1.0), (&[1.0], 1.0)], 1.0, 1.0);
-        let f = fit(&s, 0.0, "c").unwrap();
+        let f = fit(&s, 0.0, SampleCount::Samples, "c").unwrap();
         assert!((f.weights[0] - 2.0).abs() < 1e-14);
         assert!((f.error - 2.0).abs() < 1e-13 && !f.floored);
         let m = 3.0f64;
@@ -197,15 +227,44 @@ mod tests {
     }
 
     #[test]
+    fn effective_sample_sizes_by_hand() {
+        // φ ≡ 1, rewards 1, 2, 3, γ = 1, ρ = 0.5: returns 6, 5, 3 with weights ρ̄ = 1/8, 1/4,
+        // 1/2. Σρ̄ = 7/8, Σρ̄² = 21/64, Kish n = (49/64)/(21/64) = 7/3. w is the weighted
+        // mean (6/8 + 5/4 + 3/2)/(7/8) = 4; e = Σ ρ̄ (R − w)² = 4/8 + 1/4 + 1/2 = 5/4.
+        let s = stats(&[(&[1.0], 1.0), (&[1.0], 2.0), (&[1.0], 3.0)], 0.5, 1.0);
+        let (sum, e) = (7.0 / 8.0, 1.25);
+        for (count, n, big_n) in [
+            (SampleCount::Samples, 3.0, 3.0),
+            (SampleCount::WeightSum, sum, sum),
+            (SampleCount::Kish, 7.0 / 3.0, sum),
+        ] {
+            let f = fit(&s, 0.0, count, "c").unwrap();
+            assert!((f.weights[0] - 4.0).abs() < 1e-14);
+            assert!((f.error - e).abs() < 1e-13, "{}", f.error);
+            assert!((f.effective_samples - n).abs() < 1e-14, "{count}");
+            let ln_beta = (big_n / e).ln();
+            assert!((f.ln_beta - ln_beta).abs() < 1e-13, "{count}");
+            let ll = -0.5 * n + 0.5 * n * ln_beta;
+            assert!((f.log_likelihood - ll).abs() < 1e-13, "{count}");
+            assert!((f.bic - (ll - 0.5 * n.ln())).abs() < 1e-13, "{count}");
+        }
+        // Only the literal reading carries eq. 4.5's ½ Σ ln ρ̄ = ½ ln(1/64).
+        let lit = fit(&s, 0.0, SampleCount::Samples, "c").unwrap();
+        let full =
+            lit.log_likelihood - 1.5 * std::f64::consts::TAU.ln() + 0.5 * (1.0f64 / 64.0).ln();
+        assert!((lit.log_likelihood_full - full).abs() < 1e-13);
+    }
+
+    #[test]
     fn perfect_fits_are_floored_not_infinite() {
         // Two features, two distinct states: the fit interpolates exactly.
         let s = stats(&[(&[1.0, 1.0], 1.0), (&[1.0, -1.0], 2.0)], 1.0, 1.0);
-        let f = fit(&s, 0.0, "p").unwrap();
+        let f = fit(&s, 0.0, SampleCount::Samples, "p").unwrap();
         assert!(f.floored, "{f:?}");
         assert!(f.bic.is_finite() && f.error > 0.0);
         // All-zero rewards: R_c = 0, every fit is perfect, the likelihood stays finite.
         let z = stats(&[(&[1.0], 0.0), (&[1.0], 0.0)], 0.95, 1.0);
-        let f = fit(&z, 1e-4, "z").unwrap();
+        let f = fit(&z, 1e-4, SampleCount::Samples, "z").unwrap();
         assert!(f.floored && f.bic.is_finite());
     }
 
@@ -213,20 +272,20 @@ mod tests {
     fn singular_and_empty_are_typed_errors() {
         // Two identical feature columns and η = 0: A = ρ[[1, 1], [1, 1]].
         let s = stats(&[(&[1.0, 1.0], 1.0), (&[1.0, 1.0], 2.0)], 1.0, 1.0);
-        let e = fit(&s, 0.0, "dup").unwrap_err();
+        let e = fit(&s, 0.0, SampleCount::Samples, "dup").unwrap_err();
         assert!(
             matches!(&e, SelectError::Singular { abstraction, features: 2, samples: 2, .. } if abstraction == "dup"),
             "{e}"
         );
         assert!(e.to_string().contains("singular"));
         // Regularisation makes it solvable.
-        assert!(fit(&s, 1e-4, "dup").is_ok());
+        assert!(fit(&s, 1e-4, SampleCount::Samples, "dup").is_ok());
         assert!(matches!(
-            fit(&Statistics::new(2), 1e-4, "e"),
+            fit(&Statistics::new(2), 1e-4, SampleCount::Samples, "e"),
             Err(SelectError::EmptyData(_))
         ));
         assert!(matches!(
-            fit(&s, -1.0, "e"),
+            fit(&s, -1.0, SampleCount::Samples, "e"),
             Err(SelectError::Parameter { name: "eta", .. })
         ));
     }

@@ -15,7 +15,9 @@
 //! * [`session`]: one skill's selection fed trajectory by trajectory, in process or remote.
 //! * [`decision`]: commit after k episodes at 95 % confidence, switch only at 95 % (§4.2.2).
 //! * [`accuracy`]: selection accuracy and confidence over sample trajectories (Fig. 4.5–4.7).
-//! * [`config`]: γ, ρ, η (seed defaults), the selection basis order; [`error`]: typed errors.
+//! * [`config`]: γ, ρ, η (seed defaults), the selection basis order, the sample size n of the
+//!   BIC ([`SampleCount`]: the seed's m or an effective size of the weights); [`error`]: typed
+//!   errors.
 //! * [`wire`]: the `abstraction/select` messages to and from the core types (pure).
 //! * `service` (feature `service`): the bus service and its clients, the only I/O.
 
@@ -37,7 +39,7 @@ mod tracker;
 pub mod trajectory;
 pub mod wire;
 
-pub use config::{DEFAULT_ETA, DEFAULT_GAMMA, DEFAULT_RHO, SelectorConfig};
+pub use config::{DEFAULT_ETA, DEFAULT_GAMMA, DEFAULT_RHO, SampleCount, SelectorConfig};
 pub use decision::{Commitment, Decision, DecisionRule};
 pub use error::SelectError;
 pub use fit::{Fit, fit};

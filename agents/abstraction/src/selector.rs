@@ -9,7 +9,7 @@
 
 use skillbus_bus::msg::{Abstraction, Trajectory, Transition};
 
-use crate::config::SelectorConfig;
+use crate::config::{SampleCount, SelectorConfig};
 use crate::error::SelectError;
 use crate::fit::{Fit, fit};
 use crate::initial::InitialValue;
@@ -87,6 +87,12 @@ impl Selector {
 
     pub fn config(&self) -> &SelectorConfig {
         &self.config
+    }
+
+    /// Scores later rankings with sample size `count` (the statistics do not depend on it, so
+    /// one selector can compare the counts on the same data).
+    pub fn set_sample_count(&mut self, count: SampleCount) {
+        self.config.sample_count = count;
     }
 
     pub fn prior(&self) -> &Prior {
@@ -260,7 +266,12 @@ impl Selector {
     /// Unknown name, no finished samples, or a singular system.
     pub fn fit(&self, name: &str) -> Result<Fit, SelectError> {
         let t = &self.trackers[self.index(name)?];
-        fit(t.totals(), self.config.eta, t.name())
+        fit(
+            t.totals(),
+            self.config.eta,
+            self.config.sample_count,
+            t.name(),
+        )
     }
 
     /// BIC and posterior of every abstraction.
@@ -280,7 +291,12 @@ impl Selector {
                 (
                     t.name().to_owned(),
                     t.features(),
-                    fit(t.totals(), self.config.eta, t.name()),
+                    fit(
+                        t.totals(),
+                        self.config.eta,
+                        self.config.sample_count,
+                        t.name(),
+                    ),
                 )
             })
             .collect();

@@ -1,9 +1,11 @@
 //! The sufficient statistics summed over p sample trajectories (seed §4.1.2): A = Σ A_i,
-//! b = Σ b_i, R_c = Σ R_ci, and the sample count m that lines 15–21 of Fig. 4.2 use.
+//! b = Σ b_i, R_c = Σ R_ci, the sample count m that lines 15–21 of Fig. 4.2 use, and the sums
+//! of the weights ρ̄ for the effective sample sizes of [`SampleCount`].
 
 use nalgebra::{DMatrix, DVector};
 
 use crate::trajectory::TrajectoryStats;
+use skillbus_bus::msg::SampleCount;
 
 /// Summed statistics of finished trajectories over `q` features.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,6 +17,8 @@ pub struct Statistics {
     samples: u64,
     trajectories: u64,
     log_rho_bar: f64,
+    weight_sum: f64,
+    weight_sq_sum: f64,
 }
 
 impl Statistics {
@@ -27,6 +31,8 @@ impl Statistics {
             samples: 0,
             trajectories: 0,
             log_rho_bar: 0.0,
+            weight_sum: 0.0,
+            weight_sq_sum: 0.0,
         }
     }
 
@@ -62,6 +68,8 @@ impl Statistics {
         self.samples += t.samples();
         self.trajectories += 1;
         self.log_rho_bar += t.log_rho_bar();
+        self.weight_sum += t.weight_sum();
+        self.weight_sq_sum += t.weight_sq_sum();
     }
 
     /// Adds another summary over the same features (e.g. statistics gathered elsewhere).
@@ -77,6 +85,8 @@ impl Statistics {
         self.samples += other.samples;
         self.trajectories += other.trajectories;
         self.log_rho_bar += other.log_rho_bar;
+        self.weight_sum += other.weight_sum;
+        self.weight_sq_sum += other.weight_sq_sum;
         true
     }
 
@@ -98,6 +108,45 @@ impl Statistics {
     /// Σ_j ln ρ̄_j (the last term of eq. 4.5).
     pub fn log_rho_bar(&self) -> f64 {
         self.log_rho_bar
+    }
+
+    /// Σ_j ρ̄_j over every sample of every trajectory.
+    pub fn weight_sum(&self) -> f64 {
+        self.weight_sum
+    }
+
+    /// Σ_j ρ̄_j².
+    pub fn weight_sq_sum(&self) -> f64 {
+        self.weight_sq_sum
+    }
+
+    /// n of the likelihood and the BIC penalty under `count`: m, Σ ρ̄ or (Σ ρ̄)²/Σ ρ̄²
+    /// (0 without samples). Both effective sizes are at most m and equal m when every ρ = 1;
+    /// Kish's is at least 1 (Cauchy–Schwarz both ways) while Σ ρ̄ may fall below 1 for small ρ.
+    pub fn sample_size(&self, count: SampleCount) -> f64 {
+        if self.samples == 0 {
+            return 0.0;
+        }
+        match count {
+            SampleCount::Samples => self.samples as f64,
+            SampleCount::WeightSum => self.weight_sum,
+            SampleCount::Kish => {
+                if self.weight_sq_sum > 0.0 {
+                    self.weight_sum * self.weight_sum / self.weight_sq_sum
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+
+    /// N of β = N/e: m for [`SampleCount::Samples`] (eq. 4.7 as printed), Σ ρ̄ otherwise
+    /// (the precision of a sample of weight 1).
+    pub fn precision_count(&self, count: SampleCount) -> f64 {
+        match count {
+            SampleCount::Samples => self.samples as f64,
+            SampleCount::WeightSum | SampleCount::Kish => self.weight_sum,
+        }
     }
 }
 
@@ -132,6 +181,11 @@ mod tests {
         assert!(both.merge(&s) && both.merge(&s));
         assert_eq!(both.samples(), 6);
         assert_eq!(both.rc(), 18.0);
+        // ρ = 1: every count is m.
+        for c in SampleCount::ALL {
+            assert_eq!(both.sample_size(c), 6.0, "{c}");
+            assert_eq!(both.precision_count(c), 6.0, "{c}");
+        }
         assert!(!both.merge(&Statistics::new(3)));
     }
 }

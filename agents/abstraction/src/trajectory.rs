@@ -41,6 +41,9 @@ pub struct TrajectoryStats {
     samples: u64,
     /// Σ_k ln ρ̄_k over the samples so far (for the constant term of eq. 4.5).
     log_rho_bar: f64,
+    /// Σ_k ρ̄_k and Σ_k ρ̄_k² (for the effective sample sizes of [`crate::SampleCount`]).
+    weight_sum: f64,
+    weight_sq_sum: f64,
 }
 
 impl TrajectoryStats {
@@ -56,6 +59,8 @@ impl TrajectoryStats {
             rz: 0.0,
             samples: 0,
             log_rho_bar: 0.0,
+            weight_sum: 0.0,
+            weight_sq_sum: 0.0,
         }
     }
 
@@ -105,6 +110,8 @@ impl TrajectoryStats {
         self.samples += 1;
         // Every ρ̄_k, the new sample's included, gains a factor ρ: Σ ln ρ̄ += n ln ρ.
         self.log_rho_bar += self.samples as f64 * rho.ln();
+        self.weight_sum = rho * (self.weight_sum + 1.0);
+        self.weight_sq_sum = rho * rho * (self.weight_sq_sum + 1.0);
     }
 
     /// The upper triangle of A (lower triangle zero).
@@ -146,6 +153,16 @@ impl TrajectoryStats {
         self.log_rho_bar
     }
 
+    /// Σ_k ρ̄_k.
+    pub fn weight_sum(&self) -> f64 {
+        self.weight_sum
+    }
+
+    /// Σ_k ρ̄_k².
+    pub fn weight_sq_sum(&self) -> f64 {
+        self.weight_sq_sum
+    }
+
     /// Back to lines 1–5 (a new trajectory), keeping the allocation.
     pub fn clear(&mut self) {
         self.a.fill(0.0);
@@ -156,6 +173,8 @@ impl TrajectoryStats {
         self.rz = 0.0;
         self.samples = 0;
         self.log_rho_bar = 0.0;
+        self.weight_sum = 0.0;
+        self.weight_sq_sum = 0.0;
     }
 }
 
@@ -181,6 +200,8 @@ mod tests {
         assert!((t.rc() - rc).abs() < 1e-14, "{} vs {rc}", t.rc());
         let lr: f64 = w.iter().map(|w: &f64| w.ln()).sum();
         assert!((t.log_rho_bar() - lr).abs() < 1e-14);
+        assert!((t.weight_sum() - 0.875).abs() < 1e-15);
+        assert!((t.weight_sq_sum() - 21.0 / 64.0).abs() < 1e-15);
         assert_eq!(t.samples(), 3);
         t.clear();
         assert!(t.is_empty() && t.rc() == 0.0 && t.a()[(0, 0)] == 0.0);

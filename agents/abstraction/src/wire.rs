@@ -24,6 +24,7 @@ pub fn config_of(params: &SelectionParams) -> SelectorConfig {
         eta: params.eta,
         selection_order: params.selection_order,
         seed: params.seed,
+        sample_count: params.sample_count,
     }
 }
 
@@ -132,6 +133,7 @@ fn score_of(entry: &RankEntry) -> AbstractionScore {
                 floored: f.floored,
                 ln_beta: f.ln_beta,
                 parameters: f.parameters as u64,
+                effective_samples: Some(f.effective_samples),
             }),
             Err(e) => Err(e.to_string()),
         },
@@ -216,6 +218,7 @@ pub fn selection_of(reply: &SelectionReply) -> Result<Selection, SelectError> {
                     log_likelihood_full: f.log_likelihood_full,
                     bic: f.bic,
                     samples: reply.samples,
+                    effective_samples: f.effective_samples.unwrap_or(reply.samples as f64),
                     parameters: f.parameters as usize,
                 }),
                 Err(e) => Err(SelectError::Reported(e.clone())),

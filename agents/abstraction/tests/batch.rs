@@ -6,7 +6,9 @@
 
 mod support;
 
-use skillbus_abstraction::{Sample, Selector, SelectorConfig, Statistics, TrajectoryStats, fit};
+use skillbus_abstraction::{
+    Sample, SampleCount, Selector, SelectorConfig, Statistics, TrajectoryStats, fit,
+};
 use skillbus_bus::msg::{Action, FourierKind, StateFeature, Transition};
 use skillbus_learn::FourierBasis;
 use support::{FeatTraj, abstraction, batch, close, returns, rho_bar, spec, trajectory};
@@ -41,7 +43,7 @@ fn assert_matches_batch(trajs: &[FeatTraj], gamma: f64, eta: f64) {
         want.rc
     );
     assert!(close(s.log_rho_bar(), want.log_rho_bar, 1e-12));
-    let f = fit(&s, eta, "t").unwrap();
+    let f = fit(&s, eta, SampleCount::Samples, "t").unwrap();
     assert!(!f.floored);
     for (got, w) in f.weights.iter().zip(want.w.iter()) {
         assert!(close(*got, *w, 1e-9), "w {got} vs {w}");
@@ -165,7 +167,8 @@ fn selector_uses_the_abstractions_fourier_features() {
     for (g, w) in f.weights.iter().zip(want.w.iter()) {
         assert!(close(*g, *w, 1e-9));
     }
-    assert!(close(f.bic, want.bic, 1e-9) && close(f.error, want.e, 1e-9));
+    let want_bic = want.bic_with(sel.config().sample_count);
+    assert!(close(f.bic, want_bic, 1e-9) && close(f.error, want.e, 1e-9));
     let iv = sel.initial_value("x0").unwrap();
     assert_eq!(iv.weights, f.weights);
     assert_eq!(iv.fourier, spec(1, FourierKind::Full));
@@ -216,7 +219,7 @@ fn per_sample_rho_is_honoured() {
     };
     let want = batch(&[ft], 1.0, 1e-4);
     let f = sel.fit("x0").unwrap();
-    assert!(close(f.bic, want.bic, 1e-9));
+    assert!(close(f.bic, want.bic_with(sel.config().sample_count), 1e-9));
     assert!(close(
         sel.statistics("x0").unwrap().log_rho_bar(),
         want.log_rho_bar,

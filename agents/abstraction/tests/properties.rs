@@ -6,7 +6,9 @@
 mod support;
 
 use proptest::prelude::*;
-use skillbus_abstraction::{Selector, SelectorConfig, Statistics, TrajectoryStats, fit};
+use skillbus_abstraction::{
+    SampleCount, Selector, SelectorConfig, Statistics, TrajectoryStats, fit,
+};
 use skillbus_bus::msg::{Abstraction, FourierKind, StateFeature, Trajectory};
 use support::{FeatTraj, abstraction, batch, close, spec, trajectory};
 
@@ -86,14 +88,51 @@ proptest! {
         }
         let want = batch(&trajs, gamma, eta);
         prop_assert!(close(s.rc(), want.rc, 1e-11));
-        let f = fit(&s, eta, "p").unwrap();
+        let f = fit(&s, eta, SampleCount::Samples, "p").unwrap();
         for (g, w) in f.weights.iter().zip(want.w.iter()) {
             prop_assert!(close(*g, *w, 1e-9), "w {} vs {}", g, w);
         }
+        // The effective sizes: the recursions' sums equal the weights', 1 ≤ Kish ≤ m, Σρ̄ ≤ m.
+        let m = s.samples() as f64;
+        for count in SampleCount::ALL {
+            prop_assert!(close(s.sample_size(count), want.sample_size(count), 1e-12), "{}", count);
+            prop_assert!(s.sample_size(count) <= m * (1.0 + 1e-12), "{} > m", count);
+        }
+        prop_assert!(s.sample_size(SampleCount::Kish) >= 1.0 - 1e-12);
         // e is a difference of R_c-sized terms: compare where it is not lost to rounding.
         prop_assume!(want.e > 1e-6 * want.rc && !f.floored);
         prop_assert!(close(f.error, want.e, 1e-9), "e {} vs {}", f.error, want.e);
         prop_assert!(close(f.bic, want.bic, 1e-9), "bic {} vs {}", f.bic, want.bic);
+        for count in SampleCount::ALL {
+            let g = fit(&s, eta, count, "p").unwrap();
+            prop_assert_eq!(&g.weights, &f.weights);
+            prop_assert_eq!(g.error.to_bits(), f.error.to_bits());
+            let want_bic = want.bic_with(count);
+            prop_assert!(close(g.bic, want_bic, 1e-9), "{}: bic {} vs {}", count, g.bic, want_bic);
+        }
+    }
+
+    #[test]
+    fn with_rho_one_every_sample_count_is_m(
+        (q, mut trajs) in (1usize..4).prop_flat_map(|q| (Just(q), prop::collection::vec(feat_traj(q), 1..4))),
+        eta in 0.01f64..1.0,
+    ) {
+        let mut s = Statistics::new(q);
+        for t in &mut trajs {
+            t.rho.iter_mut().for_each(|r| *r = 1.0);
+            let mut ts = TrajectoryStats::new(q, 1.0);
+            for (phi, &r) in t.phi.iter().zip(&t.rewards) {
+                ts.push(phi, r, 1.0);
+            }
+            s.add_trajectory(&ts);
+        }
+        let f = fit(&s, eta, SampleCount::Samples, "p").unwrap();
+        for count in SampleCount::ALL {
+            prop_assert_eq!(s.sample_size(count), s.samples() as f64);
+            let g = fit(&s, eta, count, "p").unwrap();
+            prop_assert_eq!(g.bic.to_bits(), f.bic.to_bits(), "{}", count);
+            prop_assert_eq!(g.log_likelihood.to_bits(), f.log_likelihood.to_bits());
+        }
     }
 
     #[test]

@@ -16,8 +16,64 @@ pub enum LibrarySource {
     Env(String),
 }
 
+/// The sample size n of the likelihood and the BIC penalty of a selection (seed Fig. 4.2 lines
+/// 18–21, eq. 4.1, 4.5, 4.7): ll = −n/2 + (n/2) ln β, BIC = ll − ½ |Φ| ln n.
+///
+/// The default is `Kish`: with ρ < 1 the weighted error rests on the last ≈ 1/(1−ρ) samples of
+/// each trajectory, and counting all m of them (`Samples`) lets the 360-parameter null
+/// abstraction win on random-policy Playroom trajectories (docs/results/
+/// abstraction-accuracy-absnull). All three are equal when every ρ = 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SampleCount {
+    /// The seed's literal reading: n = m, every sample, and β = m/e (a heteroscedastic
+    /// Gaussian with variance (βρ̄_j)⁻¹ per sample).
+    Samples,
+    /// n = Σ_j ρ̄_j, the weights as fractions of a sample (a weighted likelihood), and
+    /// β = Σ_j ρ̄_j / e, the precision of a sample of weight 1.
+    WeightSum,
+    /// n = (Σ_j ρ̄_j)² / Σ_j ρ̄_j², Kish's effective sample size of the weights, and
+    /// β = Σ_j ρ̄_j / e as for `WeightSum`.
+    #[default]
+    Kish,
+}
+
+impl SampleCount {
+    pub const ALL: [SampleCount; 3] = [
+        SampleCount::Samples,
+        SampleCount::WeightSum,
+        SampleCount::Kish,
+    ];
+
+    /// `samples`, `weight-sum` or `kish` (as on the wire and on command lines).
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleCount::Samples => "samples",
+            SampleCount::WeightSum => "weight-sum",
+            SampleCount::Kish => "kish",
+        }
+    }
+}
+
+impl std::fmt::Display for SampleCount {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for SampleCount {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<SampleCount, String> {
+        SampleCount::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| format!("unknown sample count {s:?} (samples, weight-sum or kish)"))
+    }
+}
+
 /// Selector parameters. [`Default`] gives the seed's values (§4.2.2–4.3): ρ = 0.95,
-/// η = 10⁻⁴, γ = 1, a 2nd-order selection basis, a uniform prior.
+/// η = 10⁻⁴, γ = 1, a 2nd-order selection basis, a uniform prior; and Kish's sample size.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SelectionParams {
     /// ρ of every sample, in (0, 1].
@@ -34,6 +90,10 @@ pub struct SelectionParams {
     pub prior: Vec<(String, f64)>,
     /// Seed of the draws of `StateFeature::Random` features.
     pub seed: u64,
+    /// The sample size of the likelihood and the penalty; a message without it gets the
+    /// default.
+    #[serde(default)]
+    pub sample_count: SampleCount,
 }
 
 impl Default for SelectionParams {
@@ -45,6 +105,7 @@ impl Default for SelectionParams {
             selection_order: Some(2),
             prior: Vec::new(),
             seed: 0,
+            sample_count: SampleCount::default(),
         }
     }
 }
@@ -93,10 +154,14 @@ pub struct FitScore {
     pub error_raw: f64,
     pub error_tolerance: f64,
     pub floored: bool,
-    /// ln β = ln m − ln e.
+    /// ln β = ln N − ln e (N = m or Σ ρ̄, see [`SampleCount`]).
     pub ln_beta: f64,
     /// |Φ|, the parameter count of the BIC.
     pub parameters: u64,
+    /// n of the likelihood and the penalty (see [`SampleCount`]); absent from older replies,
+    /// which used n = m.
+    #[serde(default)]
+    pub effective_samples: Option<f64>,
 }
 
 /// One abstraction's line of a ranking.
@@ -202,6 +267,7 @@ mod tests {
             floored: false,
             ln_beta: 2.0,
             parameters: 16,
+            effective_samples: Some(19.5),
         };
         SelectionReply {
             service: "svc".into(),
@@ -288,6 +354,50 @@ mod tests {
             )
             .is_err()
         );
+    }
+
+    #[test]
+    fn params_without_a_sample_count_still_parse() {
+        // SelectionParams as it was before `sample_count`.
+        #[derive(Serialize)]
+        struct OldParams {
+            rho: f64,
+            eta: f64,
+            gamma: f64,
+            selection_order: Option<u32>,
+            prior: Vec<(String, f64)>,
+            seed: u64,
+        }
+        let old = OldParams {
+            rho: 0.9,
+            eta: 1e-3,
+            gamma: 1.0,
+            selection_order: None,
+            prior: vec![("x".into(), 2.0)],
+            seed: 7,
+        };
+        let mut bytes = Vec::new();
+        ciborium::into_writer(&old, &mut bytes).unwrap();
+        let p: SelectionParams = ciborium::from_reader(bytes.as_slice()).unwrap();
+        assert_eq!((p.rho, p.eta, p.seed), (0.9, 1e-3, 7));
+        assert_eq!(p.sample_count, SampleCount::Kish);
+    }
+
+    #[test]
+    fn sample_counts_have_names_that_parse_back() {
+        for c in SampleCount::ALL {
+            assert_eq!(c.name().parse::<SampleCount>(), Ok(c));
+            assert_eq!(c.to_string(), c.name());
+        }
+        assert!("m".parse::<SampleCount>().unwrap_err().contains("kish"));
+        let p = SelectionParams {
+            sample_count: SampleCount::Kish,
+            ..SelectionParams::default()
+        };
+        let mut bytes = Vec::new();
+        ciborium::into_writer(&p, &mut bytes).unwrap();
+        let back: SelectionParams = ciborium::from_reader(bytes.as_slice()).unwrap();
+        assert_eq!(back, p);
     }
 
     #[test]

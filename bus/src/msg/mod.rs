@@ -13,8 +13,8 @@ mod skill;
 mod stat;
 
 pub use abstraction::{
-    AbstractionScore, FitScore, InitialWeights, LibrarySource, SelectionParams, SelectionReply,
-    SelectionRequest, SelectionSetup,
+    AbstractionScore, FitScore, InitialWeights, LibrarySource, SampleCount, SelectionParams,
+    SelectionReply, SelectionRequest, SelectionSetup,
 };
 pub use cst::{
     ModelLibrary, SegmentInfo, SegmentParams, SegmentReply, SegmentRequest, TrajectorySegments,

@@ -16,7 +16,8 @@ use clap::{Args, Subcommand, ValueEnum};
 use rand::SeedableRng;
 use skillbus_abstraction::service::{ClientError, RemoteSession, select_once};
 use skillbus_bus::msg::{
-    Abstraction, LibrarySource, SelectionParams, SelectionReply, SelectionSetup, Trajectory,
+    Abstraction, LibrarySource, SampleCount, SelectionParams, SelectionReply, SelectionSetup,
+    Trajectory,
 };
 use skillbus_sim::playroom::{OptionTarget, SamplePolicy, option_trajectory};
 
@@ -66,6 +67,10 @@ pub struct SelectArgs {
     /// Seed of the random features' draws.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Sample size n of the likelihood and the BIC penalty: `samples` (m, the seed's Fig. 4.2
+    /// as printed), `weight-sum` (Σρ̄) or `kish` ((Σρ̄)²/Σρ̄²).
+    #[arg(long, default_value_t = SampleCount::default())]
+    pub sample_count: SampleCount,
     /// Send the trajectories one by one in a session and print the choice after each.
     #[arg(long)]
     pub stream: bool,
@@ -168,6 +173,7 @@ fn setup_of(a: &SelectArgs) -> Result<SelectionSetup> {
             selection_order: (!a.declared_order).then_some(a.order),
             prior: parse_prior(&a.prior)?,
             seed: a.seed,
+            sample_count: a.sample_count,
         },
     })
 }

@@ -22,7 +22,7 @@ use clap::{Args, ValueEnum};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::accuracy::{AccuracyRow, CurvePoint, score, summarize_curves};
-use skillbus_abstraction::{DEFAULT_ETA, DEFAULT_GAMMA, Selector, SelectorConfig};
+use skillbus_abstraction::{DEFAULT_ETA, DEFAULT_GAMMA, SampleCount, Selector, SelectorConfig};
 use skillbus_bus::msg::Abstraction;
 use skillbus_learn::harness::{Condition, EpisodeRecord, HarnessConfig, Progress, RunContext};
 use skillbus_sim::playroom::{
@@ -87,6 +87,22 @@ pub struct SelectionArgs {
     /// to the selection).
     #[arg(long, value_delimiter = ',')]
     pub exclude: Vec<String>,
+    /// Sample sizes n of the likelihood and the BIC penalty to compare: `samples` (m, the seed's
+    /// Fig. 4.2 as printed), `weight-sum` (Σρ̄), `kish` ((Σρ̄)²/Σρ̄²). Every other condition is
+    /// run once per count, on the same trajectories.
+    #[arg(long, value_delimiter = ',', default_value = "kish")]
+    pub sample_counts: Vec<SampleCount>,
+}
+
+impl SelectionArgs {
+    /// `-COUNT` after file names and labels when several counts are compared, else nothing.
+    pub fn count_suffix(&self, count: SampleCount) -> String {
+        if self.sample_counts.len() > 1 {
+            format!("-{count}")
+        } else {
+            String::new()
+        }
+    }
 }
 
 #[derive(Debug, Args)]
@@ -128,11 +144,23 @@ pub struct Setting {
     pub policy: SamplePolicy,
     pub rho: f64,
     pub order: u32,
+    pub count: SampleCount,
 }
 
 impl Setting {
+    /// `POLICY-rhoRHO-oORDER`, then `-COUNT` unless the count is the default one.
     pub fn name(&self) -> String {
-        format!("{}-rho{}-o{}", self.policy.name(), self.rho, self.order)
+        let count = if self.count == SampleCount::default() {
+            String::new()
+        } else {
+            format!("-{}", self.count)
+        };
+        format!(
+            "{}-rho{}-o{}{count}",
+            self.policy.name(),
+            self.rho,
+            self.order
+        )
     }
 }
 
@@ -162,28 +190,50 @@ pub fn abstraction_accuracy(a: AccuracyArgs) -> Result<()> {
         let sweep = a.rhos.iter().map(|&rho| (rho, a.order));
         let orders = a.orders.iter().map(|&order| (a.rho, order));
         for (rho, order) in sweep.chain(orders) {
-            let s = Setting { policy, rho, order };
-            if !settings.contains(&s) {
-                settings.push(s);
+            for &count in &a.common.sample_counts {
+                let s = Setting {
+                    policy,
+                    rho,
+                    order,
+                    count,
+                };
+                if !settings.contains(&s) {
+                    settings.push(s);
+                }
             }
         }
     }
     let out = out_dir(&a.common, "abstraction-accuracy");
     let summaries = run_selection(&a.common, &settings, &out)?;
     let mut files = Vec::new();
-    for &p in &a.common.policies {
-        let policy: SamplePolicy = p.into();
+    let figures = a.common.policies.iter().flat_map(|&p| {
+        a.common
+            .sample_counts
+            .iter()
+            .map(move |&c| (SamplePolicy::from(p), c))
+    });
+    for (policy, count) in figures {
         let pick = |f: &dyn Fn(&Setting) -> bool| -> Vec<&ConditionSummary> {
             summaries
                 .iter()
-                .filter(|c| c.setting.policy == policy && f(&c.setting))
+                .filter(|c| c.setting.policy == policy && c.setting.count == count && f(&c.setting))
                 .collect()
         };
+        let suffix = a.common.count_suffix(count);
         let rho_sweep = pick(&|s| s.order == a.order && a.rhos.contains(&s.rho));
         let order_sweep = pick(&|s| s.rho == a.rho && a.orders.contains(&s.order));
-        let title =
-            |what: &str| format!("selection accuracy, {} trajectories, {what}", policy.name());
-        let rho_path = out.join(format!("accuracy-rho-{}.png", policy.name()));
+        let title = |what: &str| {
+            format!(
+                "selection accuracy, {} trajectories, {what}{}",
+                policy.name(),
+                if suffix.is_empty() {
+                    String::new()
+                } else {
+                    format!(", n = {count}")
+                }
+            )
+        };
+        let rho_path = out.join(format!("accuracy-rho-{}{suffix}.png", policy.name()));
         let label = |c: &ConditionSummary| format!("rho = {}", c.setting.rho);
         draw_sweep(
             &rho_sweep,
@@ -191,7 +241,7 @@ pub fn abstraction_accuracy(a: AccuracyArgs) -> Result<()> {
             &label,
             &rho_path,
         )?;
-        let order_path = out.join(format!("accuracy-order-{}.png", policy.name()));
+        let order_path = out.join(format!("accuracy-order-{}{suffix}.png", policy.name()));
         let label = |c: &ConditionSummary| format!("order {}", c.setting.order);
         draw_sweep(
             &order_sweep,
@@ -210,16 +260,19 @@ pub fn abstraction_confidence(a: ConfidenceArgs) -> Result<()> {
         .common
         .policies
         .iter()
-        .map(|&p| Setting {
-            policy: p.into(),
-            rho: a.rho,
-            order: a.order,
+        .flat_map(|&p| {
+            a.common.sample_counts.iter().map(move |&count| Setting {
+                policy: p.into(),
+                rho: a.rho,
+                order: a.order,
+                count,
+            })
         })
         .collect();
     let out = out_dir(&a.common, "abstraction-confidence");
     let summaries = run_selection(&a.common, &settings, &out)?;
     let path = out.join("confidence.png");
-    draw_confidence(&summaries, &path)?;
+    draw_confidence(&summaries, a.common.sample_counts.len() > 1, &path)?;
     report(&summaries, vec![path]);
     Ok(())
 }
@@ -251,21 +304,38 @@ fn run_selection(
         library.remove(i);
     }
     let targets = OptionTarget::all();
+    // One harness condition per (policy, ρ, order): its selector scores every sample count
+    // of `settings` on the same statistics.
+    let mut groups: Vec<(Setting, Vec<(usize, SampleCount)>)> = Vec::new();
+    for (i, s) in settings.iter().enumerate() {
+        let key = Setting {
+            count: SampleCount::Samples,
+            ..*s
+        };
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, counts)) => counts.push((i, s.count)),
+            None => groups.push((key, vec![(i, s.count)])),
+        }
+    }
     let curves: Mutex<Vec<(usize, RunCurve)>> = Mutex::new(Vec::new());
-    let conditions: Vec<Condition<'_>> = settings
+    let conditions: Vec<Condition<'_>> = groups
         .iter()
-        .enumerate()
-        .map(|(i, s)| {
+        .map(|(s, counts)| {
             let (library, targets, curves) = (&library, &targets, &curves);
             let (s, eta, max_steps) = (*s, a.eta, a.max_steps);
+            let name = if counts.len() == 1 {
+                settings[counts[0].0].name()
+            } else {
+                s.name()
+            };
             Condition::from_fn(
-                s.name(),
+                name,
                 move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-                    let curve = run_one(library, targets, s, eta, max_steps, ctx, emit)?;
+                    let runs = run_one(library, targets, s, counts, eta, max_steps, ctx, emit)?;
                     curves
                         .lock()
                         .map_err(|_| anyhow::anyhow!("a run panicked"))?
-                        .push((i, curve));
+                        .extend(runs);
                     Ok::<(), anyhow::Error>(())
                 },
             )
@@ -328,16 +398,20 @@ fn run_selection(
     Ok(summaries)
 }
 
-/// One run of setting `s`: target `run mod 15`, trajectories from the run's seed.
+/// One run of setting `s` (policy, ρ, order) scored with every sample count of `counts`
+/// (setting index, count): target `run mod 15`, trajectories from the run's seed. The harness
+/// record of a trajectory is the first count's selection.
+#[allow(clippy::too_many_arguments)]
 fn run_one(
     library: &[Abstraction],
     targets: &[OptionTarget],
     s: Setting,
+    counts: &[(usize, SampleCount)],
     eta: f64,
     max_steps: usize,
     ctx: RunContext,
     emit: &mut dyn FnMut(EpisodeRecord),
-) -> Result<RunCurve> {
+) -> Result<Vec<(usize, RunCurve)>> {
     let target = targets[ctx.run % targets.len()];
     let correct = library
         .iter()
@@ -349,42 +423,54 @@ fn run_one(
         eta,
         selection_order: Some(s.order),
         seed: ctx.seed,
+        sample_count: SampleCount::Samples,
     };
     let mut selector = Selector::new(library, STATE_DIM, NUM_ACTIONS, config)?;
     let mut rng = ChaCha8Rng::seed_from_u64(ctx.seed);
-    let mut curve = RunCurve {
-        run: ctx.run,
-        seed: ctx.seed,
-        target: target.name(),
-        points: Vec::with_capacity(ctx.episodes),
-        steps: Vec::with_capacity(ctx.episodes),
-        cut: Vec::with_capacity(ctx.episodes),
-    };
+    let mut curves: Vec<(usize, RunCurve)> = counts
+        .iter()
+        .map(|&(i, _)| {
+            let curve = RunCurve {
+                run: ctx.run,
+                seed: ctx.seed,
+                target: target.name(),
+                points: Vec::with_capacity(ctx.episodes),
+                steps: Vec::with_capacity(ctx.episodes),
+                cut: Vec::with_capacity(ctx.episodes),
+            };
+            (i, curve)
+        })
+        .collect();
     for _ in 0..ctx.episodes {
         let t = option_trajectory(&mut rng, target, s.policy, max_steps);
         selector.observe_trajectory(&t)?;
-        let p = score(&selector, correct)?;
-        emit(EpisodeRecord::new(
-            f64::from(u8::from(p.correct)),
-            t.rewards.len() as u64,
-        ));
-        curve.points.push(p);
-        curve.steps.push(t.rewards.len());
-        curve.cut.push(!t.terminal);
+        for (j, (&(_, count), (_, curve))) in counts.iter().zip(curves.iter_mut()).enumerate() {
+            selector.set_sample_count(count);
+            let p = score(&selector, correct)?;
+            if j == 0 {
+                emit(EpisodeRecord::new(
+                    f64::from(u8::from(p.correct)),
+                    t.rewards.len() as u64,
+                ));
+            }
+            curve.points.push(p);
+            curve.steps.push(t.rewards.len());
+            curve.cut.push(!t.terminal);
+        }
     }
-    Ok(curve)
+    Ok(curves)
 }
 
 fn accuracy_csv(summaries: &[ConditionSummary]) -> String {
     let mut s = String::from(
         "condition,policy,rho,order,trajectories,runs,correct,fraction,lo95,hi95,\
-         mean_correct_posterior,correct_posterior_ci95,mean_confidence,mean_samples,cut\n",
+         mean_correct_posterior,correct_posterior_ci95,mean_confidence,mean_samples,cut,sample_count\n",
     );
     for c in summaries {
         for (r, cut) in c.rows.iter().zip(&c.cut) {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 c.setting.name(),
                 c.setting.policy.name(),
                 c.setting.rho,
@@ -399,7 +485,8 @@ fn accuracy_csv(summaries: &[ConditionSummary]) -> String {
                 r.correct_posterior_ci95,
                 r.mean_confidence,
                 r.mean_samples,
-                cut
+                cut,
+                c.setting.count
             );
         }
     }

@@ -60,11 +60,15 @@ pub fn draw_sweep(
 }
 
 /// Mean posterior of the correct abstraction (with its 95 % band) and the fraction correct,
-/// per policy.
-pub fn draw_confidence(summaries: &[ConditionSummary], path: &Path) -> Result<()> {
+/// per policy (and per sample count when `by_count`).
+pub fn draw_confidence(summaries: &[ConditionSummary], by_count: bool, path: &Path) -> Result<()> {
     let mut curves = Vec::new();
     for c in summaries {
-        let p = c.setting.policy.name();
+        let p = if by_count {
+            format!("{} ({})", c.setting.policy.name(), c.setting.count)
+        } else {
+            c.setting.policy.name().to_owned()
+        };
         curves.push(curve(format!("{p}: mean confidence"), c, true));
         curves.push(curve(format!("{p}: fraction correct"), c, false));
     }

@@ -3,6 +3,7 @@
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
 use nalgebra::{DMatrix, DVector};
+use skillbus_abstraction::SampleCount;
 use skillbus_bus::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature, Trajectory};
 
 /// One trajectory in feature space: φ per step, reward per step, ρ per step.
@@ -24,6 +25,31 @@ pub struct Batch {
     pub bic: f64,
     pub m: usize,
     pub log_rho_bar: f64,
+    /// ρ̄_j of every sample, trajectory after trajectory.
+    pub weights: Vec<f64>,
+}
+
+impl Batch {
+    /// n of `count` from the weights themselves: m, Σ ρ̄, (Σ ρ̄)²/Σ ρ̄².
+    pub fn sample_size(&self, count: SampleCount) -> f64 {
+        let sum: f64 = self.weights.iter().sum();
+        let sq: f64 = self.weights.iter().map(|w| w * w).sum();
+        match count {
+            SampleCount::Samples => self.m as f64,
+            SampleCount::WeightSum => sum,
+            SampleCount::Kish => sum * sum / sq,
+        }
+    }
+
+    /// The BIC under `count`: −n/2 + (n/2) ln(N/e) − ½ q ln n, N = m or Σ ρ̄.
+    pub fn bic_with(&self, count: SampleCount) -> f64 {
+        let n = self.sample_size(count);
+        let big_n = match count {
+            SampleCount::Samples => self.m as f64,
+            _ => self.weights.iter().sum(),
+        };
+        0.5 * n * (big_n.ln() - self.e.ln() - 1.0) - 0.5 * self.w.len() as f64 * n.ln()
+    }
 }
 
 /// R_k = Σ_{j≥k} γ^{j−k} r_j.
@@ -87,6 +113,7 @@ pub fn batch(trajs: &[FeatTraj], gamma: f64, eta: f64) -> Batch {
         bic,
         m,
         log_rho_bar,
+        weights,
     }
 }
 
