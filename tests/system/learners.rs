@@ -497,3 +497,53 @@ fn pinball_cst_segments_and_merges_demonstration_pairs() {
     }
     assert!(out.join("trees.csv").exists());
 }
+
+#[test]
+fn pinball_cst_agents_experiment_writes_three_conditions_and_tests() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("cst-agents");
+    let demos = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/results/pinball-demos");
+    let extra = [
+        "--config",
+        "hard-two",
+        "--preset",
+        "second",
+        "--pairs",
+        "2",
+        "--runs",
+        "2",
+        "--episodes",
+        "2",
+        "--prelearn",
+        "2",
+        "--max-steps",
+        "400",
+    ];
+    let args: Vec<String> = experiment_args("pinball-cst-agents", &extra, &out)
+        .into_iter()
+        .chain(["--demos".into(), demos.display().to_string()])
+        .collect();
+    let mut p = Proc::spawn("experiment-cst-agents", &args, &[]);
+    assert!(
+        p.wait_exit(Duration::from_secs(300)).success(),
+        "{}",
+        p.seen.join("\n")
+    );
+    // Run k of the CST condition uses the tree of pair k mod 2: both trees are used, and
+    // their options (ids cst1-n…, cst2-n…) are executed.
+    let cst = std::fs::read_to_string(out.join("cst.csv")).unwrap();
+    assert_eq!(cst.lines().count(), 1 + 2 * 2, "{cst}");
+    for k in 1..=2 {
+        assert!(cst.contains(&format!("cst{k}-n")), "tree {k} unused: {cst}");
+    }
+    for condition in ["chaining", "given"] {
+        let csv = std::fs::read_to_string(out.join(format!("{condition}.csv"))).unwrap();
+        assert_eq!(csv.lines().count(), 1 + 2 * 2, "{condition}: {csv}");
+    }
+    let summary = std::fs::read_to_string(out.join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 3 * 2, "{summary}");
+    let tests = std::fs::read_to_string(out.join("tests.csv")).unwrap();
+    assert!(tests.starts_with("window,a,b,"), "{tests}");
+    assert!(tests.contains("\n1-2,cst,chaining,2,2,"), "{tests}");
+    assert!(out.join("learning-curves.png").metadata().unwrap().len() > 1000);
+}

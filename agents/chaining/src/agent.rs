@@ -46,8 +46,8 @@ impl TreeChanges {
 /// Options learned by one agent, to hand to another ([`ChainingAgent::with_options`]).
 #[derive(Debug)]
 pub struct LearnedOptions {
-    tree: SkillTree,
-    options: Vec<skillbus_learn::options::TakenOption>,
+    pub(crate) tree: SkillTree,
+    pub(crate) options: Vec<skillbus_learn::options::TakenOption>,
 }
 
 impl LearnedOptions {

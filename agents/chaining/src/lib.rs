@@ -10,11 +10,13 @@
 //!   its first success the neighbourhood of the states its target was triggered from.
 //! * [`episode`]: one episode on any `Env`, with an optional trace of who chose each step.
 //! * [`skills`]: converged options as wire `SkillDef`s.
+//! * [`given`]: options made elsewhere (e.g. by CST from demonstrations) as [`LearnedOptions`].
 
 pub mod agent;
 pub mod config;
 pub mod episode;
 pub mod error;
+pub mod given;
 pub mod initiation;
 pub mod skills;
 pub mod tree;
@@ -23,5 +25,6 @@ pub use agent::{ChainingAgent, LearnedOptions, TreeChanges};
 pub use config::ChainingConfig;
 pub use episode::{EpisodeReport, TracePoint};
 pub use error::ChainingError;
+pub use given::GivenOption;
 pub use skills::Announcer;
 pub use tree::{SkillNode, SkillTree, Stage, Target, TargetEvent};

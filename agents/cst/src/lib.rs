@@ -20,10 +20,13 @@
 //! * [`skills`]: a merged tree's nodes as wire `SkillDef`s (value fit or policy fit,
 //!   initiation classifier, parent links); [`pipeline`]: trajectories → segments → tree →
 //!   skills under wire `SegmentParams` (what the service and the CLI run).
+//! * [`chaining_options`]: a merged tree's nodes as skill-chaining options (CST agents, seed
+//!   §5.3.1): demonstration-trained initiation sets, policies by experience replay.
 
 pub mod accuracy;
 pub mod alignment;
 pub mod basis;
+pub mod chaining_options;
 pub mod config;
 pub mod error;
 pub mod marginal;
@@ -48,6 +51,7 @@ pub mod tree;
 
 pub use alignment::AlignmentBias;
 pub use basis::SegmentBasis;
+pub use chaining_options::{CstOptions, CstOptionsConfig, chaining_options};
 pub use config::SegmenterConfig;
 pub use error::CstError;
 pub use marginal::{Workspace, log_marginal, log_marginal_parts, posterior_mean};

@@ -267,14 +267,13 @@ fn action_policy(
     })
 }
 
-/// Logistic initiation classifier: positives the states of the node's segments, negatives
-/// every other state of every demonstration (seed §5.3.1), trained in one batch.
-fn initiation(
-    node: usize,
+/// The labelled states a node's initiation classifier is trained on (seed §5.3.1): every state
+/// of every demonstration, positive when it lies in one of `members`' segments (chain,
+/// segment index), negative otherwise.
+pub fn initiation_examples(
     members: &[(usize, usize)],
     demos: &[Demonstration<'_>],
-    config: &SkillsConfig,
-) -> Result<skillbus_bus::msg::Classifier, CstError> {
+) -> Vec<(Vec<f64>, bool)> {
     let mut examples = Vec::new();
     for (c, d) in demos.iter().enumerate() {
         let n = d.trajectory.states.len();
@@ -286,6 +285,17 @@ fn initiation(
         }
         examples.extend(d.trajectory.states.iter().cloned().zip(positive));
     }
+    examples
+}
+
+/// Logistic initiation classifier trained on [`initiation_examples`] in one batch.
+fn initiation(
+    node: usize,
+    members: &[(usize, usize)],
+    demos: &[Demonstration<'_>],
+    config: &SkillsConfig,
+) -> Result<skillbus_bus::msg::Classifier, CstError> {
+    let examples = initiation_examples(members, demos);
     if !examples.iter().any(|(_, y)| *y) {
         return Err(CstError::Skill {
             node,

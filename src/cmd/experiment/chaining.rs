@@ -58,7 +58,7 @@ pub struct PinballChainingArgs {
 }
 
 /// A fresh table for one run.
-fn table_env(table: &PinballConfig, rules: Rules, seed: u64) -> Pinball {
+pub(super) fn table_env(table: &PinballConfig, rules: Rules, seed: u64) -> Pinball {
     Pinball::new(
         table.clone(),
         PinballOptions {
@@ -119,86 +119,24 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     if a.conditions.is_empty() {
         bail!("no conditions to run");
     }
-    let sample_run = a.harness.run.unwrap_or(0);
     let sample: Mutex<Option<Sample>> = Mutex::new(None);
-    // The given condition reuses what each chaining run ends with when that is what it would
-    // pre-learn anyway (same seed, same episodes), so it runs after the others.
-    let want_given = a.conditions.contains(&Which::Given);
-    let reuse =
-        want_given && a.conditions.contains(&Which::Chaining) && a.prelearn == a.harness.episodes;
-    let learned: Mutex<HashMap<usize, LearnedOptions>> = Mutex::new(HashMap::new());
-    let table = &table;
-    let mut first = Vec::new();
-    for which in &a.conditions {
-        match which {
-            Which::Flat => first.push(Condition::from_fn(
-                "flat",
-                move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-                    let mut env = table_env(table, rules, ctx.seed);
-                    let mut learner = FlatLearner::new(env.spec(), flat_config(&cfg), ctx.seed)?;
-                    for _ in 0..ctx.episodes {
-                        emit(learner.episode(&mut env, None)?);
-                    }
-                    Ok::<(), skillbus_learn::FlatError>(())
-                },
-            )),
-            Which::Chaining => {
-                let (sample, learned) = (&sample, &learned);
-                first.push(Condition::from_fn(
-                    "chaining",
-                    move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-                        let keep = (ctx.run == sample_run).then_some(sample);
-                        let agent = chain(table, rules, cfg, ctx.seed, ctx.episodes, emit, keep)?;
-                        if reuse && let Ok(mut map) = learned.lock() {
-                            map.insert(ctx.run, agent.into_options());
-                        }
-                        Ok::<(), ChainingError>(())
-                    },
-                ));
-            }
-            Which::Given => {}
-        }
-    }
     let started = Instant::now();
-    let mut result = if first.is_empty() {
-        ExperimentResult {
-            base_seed: a.harness.seed,
-            episodes: a.harness.episodes,
-            conditions: Vec::new(),
-        }
-    } else {
-        run_experiment(&first, &a.harness.config())?
+    let runs = ChainingRuns {
+        table: &table,
+        rules,
+        cfg,
+        prelearn: a.prelearn,
+        sample: Some((a.harness.run.unwrap_or(0), &sample)),
     };
-    drop(first);
-    if want_given {
-        let prelearn = a.prelearn;
-        let learned = &learned;
-        let given = Condition::from_fn(
-            "given",
-            move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-                let stored = learned.lock().ok().and_then(|mut m| m.remove(&ctx.run));
-                let options = match stored {
-                    Some(o) => o,
-                    None => chain(table, rules, cfg, ctx.seed, prelearn, &mut |_| {}, None)?
-                        .into_options(),
-                };
-                let mut given = cfg;
-                given.tree.discover = false;
-                let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
-                let mut env = table_env(table, rules, seed);
-                let mut agent = ChainingAgent::with_options(env.spec(), given, seed, options)?;
-                for _ in 0..ctx.episodes {
-                    emit(agent.episode(&mut env, None, false)?.record);
-                }
-                Ok::<(), ChainingError>(())
-            },
-        );
-        let second = run_experiment(&[given], &a.harness.config())?;
-        result.conditions.extend(second.conditions);
-    }
+    let result = runs.run(&a.conditions, Vec::new(), &a.harness)?;
     let elapsed = started.elapsed().as_secs_f64();
     let (dir, mut files) = write_results(&result, &a.harness, elapsed)?;
-    files.push(write_tests(&result, a.harness.episodes, &dir)?);
+    let windows = [
+        (40, 50),
+        (a.harness.episodes.saturating_sub(10), a.harness.episodes),
+    ];
+    let pairs = [("chaining", "flat"), ("given", "flat")];
+    files.push(write_tests(&result, &pairs, &windows, &dir)?);
     if let Some(s) = sample.into_inner().ok().flatten() {
         files.extend(draw_sample(&s, &dir)?);
     }
@@ -209,33 +147,133 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     Ok(())
 }
 
-/// Welch tests of chaining against flat and of given against flat at the windows the seed
-/// discusses (episodes 41–50 and the last ten), printed and written to `tests.csv`.
-fn write_tests(
+/// The flat, chaining and given conditions on one table, for this experiment and others that
+/// run them beside their own (`pinball-cst-agents`).
+pub(super) struct ChainingRuns<'a> {
+    pub table: &'a PinballConfig,
+    pub rules: Rules,
+    pub cfg: ChainingConfig,
+    /// Episodes of skill chaining that produce the given options.
+    pub prelearn: usize,
+    /// Trace the last episode of this chaining run into the sample.
+    pub sample: Option<(usize, &'a Mutex<Option<Sample>>)>,
+}
+
+impl<'a> ChainingRuns<'a> {
+    /// Runs `conditions` and `extra` (beside the first ones) through the harness. The given
+    /// condition reuses what each chaining run ends with when that is what it would pre-learn
+    /// anyway (same seed, same episodes), so it runs after the others.
+    pub fn run(
+        &self,
+        conditions: &[Which],
+        extra: Vec<Condition<'a>>,
+        harness: &HarnessArgs,
+    ) -> Result<ExperimentResult> {
+        let (table, rules, cfg) = (self.table, self.rules, self.cfg);
+        let want_given = conditions.contains(&Which::Given);
+        let reuse = want_given
+            && conditions.contains(&Which::Chaining)
+            && self.prelearn == harness.episodes;
+        let learned: Mutex<HashMap<usize, LearnedOptions>> = Mutex::new(HashMap::new());
+        let mut first = Vec::new();
+        for which in conditions {
+            match which {
+                Which::Flat => first.push(Condition::from_fn(
+                    "flat",
+                    move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                        let mut env = table_env(table, rules, ctx.seed);
+                        let mut learner =
+                            FlatLearner::new(env.spec(), flat_config(&cfg), ctx.seed)?;
+                        for _ in 0..ctx.episodes {
+                            emit(learner.episode(&mut env, None)?);
+                        }
+                        Ok::<(), skillbus_learn::FlatError>(())
+                    },
+                )),
+                Which::Chaining => {
+                    let (sample, learned) = (self.sample, &learned);
+                    first.push(Condition::from_fn(
+                        "chaining",
+                        move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                            let keep = sample.filter(|s| s.0 == ctx.run).map(|s| s.1);
+                            let agent =
+                                chain(table, rules, cfg, ctx.seed, ctx.episodes, emit, keep)?;
+                            if reuse && let Ok(mut map) = learned.lock() {
+                                map.insert(ctx.run, agent.into_options());
+                            }
+                            Ok::<(), ChainingError>(())
+                        },
+                    ));
+                }
+                Which::Given => {}
+            }
+        }
+        first.extend(extra);
+        let mut result = if first.is_empty() {
+            ExperimentResult {
+                base_seed: harness.seed,
+                episodes: harness.episodes,
+                conditions: Vec::new(),
+            }
+        } else {
+            run_experiment(&first, &harness.config())?
+        };
+        drop(first);
+        if want_given {
+            let prelearn = self.prelearn;
+            let learned = &learned;
+            let given = Condition::from_fn(
+                "given",
+                move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
+                    let stored = learned.lock().ok().and_then(|mut m| m.remove(&ctx.run));
+                    let options = match stored {
+                        Some(o) => o,
+                        None => chain(table, rules, cfg, ctx.seed, prelearn, &mut |_| {}, None)?
+                            .into_options(),
+                    };
+                    let mut given = cfg;
+                    given.tree.discover = false;
+                    let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
+                    let mut env = table_env(table, rules, seed);
+                    let mut agent = ChainingAgent::with_options(env.spec(), given, seed, options)?;
+                    for _ in 0..ctx.episodes {
+                        emit(agent.episode(&mut env, None, false)?.record);
+                    }
+                    Ok::<(), ChainingError>(())
+                },
+            );
+            let second = run_experiment(&[given], &harness.config())?;
+            result.conditions.extend(second.conditions);
+        }
+        Ok(result)
+    }
+}
+
+/// One-sided Welch tests (a > b) over each run's mean return for every pair of conditions at
+/// every window (0-based, end exclusive; windows past the last episode are skipped), printed
+/// and written to `tests.csv`. This experiment tests chaining and given against flat at the
+/// windows the seed discusses (episodes 41–50 and the last ten).
+pub(super) fn write_tests(
     result: &ExperimentResult,
-    episodes: usize,
+    pairs: &[(&str, &str)],
+    windows: &[(usize, usize)],
     dir: &Path,
 ) -> Result<std::path::PathBuf> {
     let path = dir.join("tests.csv");
     let mut out = String::from("window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater\n");
-    let windows = [(40usize, 50usize), (episodes.saturating_sub(10), episodes)];
-    let Some(flat) = result.condition("flat") else {
-        std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
-        return Ok(path);
-    };
-    for other in ["chaining", "given"] {
-        let Some(c) = result.condition(other) else {
+    for &(a, b) in pairs {
+        let (Some(c), Some(base)) = (result.condition(a), result.condition(b)) else {
             continue;
         };
-        for &(lo, hi) in &windows {
-            if hi > episodes || lo >= hi {
+        for &(lo, hi) in windows {
+            if hi > result.episodes || lo >= hi {
                 continue;
             }
-            let (x, y) = (c.window_means(lo..hi), flat.window_means(lo..hi));
-            let (sx, sy) = (c.window_stats(lo..hi), flat.window_stats(lo..hi));
+            let (x, y) = (c.window_means(lo..hi), base.window_means(lo..hi));
+            let (sx, sy) = (c.window_stats(lo..hi), base.window_stats(lo..hi));
             let w = welch(&x, &y);
             println!(
-                "episodes {}-{hi}: {other} {:.0} (sd {:.0}) vs flat {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}",
+                "episodes {}-{hi}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}",
                 lo + 1,
                 sx.mean,
                 sx.sd,
@@ -246,7 +284,7 @@ fn write_tests(
                 w.p_greater
             );
             out.push_str(&format!(
-                "{}-{hi},{other},flat,{},{},{},{},{},{},{},{},{}\n",
+                "{}-{hi},{a},{b},{},{},{},{},{},{},{},{},{}\n",
                 lo + 1,
                 sx.n,
                 sy.n,

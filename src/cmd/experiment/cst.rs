@@ -25,6 +25,19 @@ use super::cst_segment::{
 pub struct PinballCstArgs {
     #[command(flatten)]
     pub table: TableArgs,
+    #[command(flatten)]
+    pub demos: DemoArgs,
+    /// Seed of the segmenter's resampling draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Output folder.
+    #[arg(long, default_value = "out/pinball-cst")]
+    pub out: PathBuf,
+}
+
+/// The demonstration pairs and how they are segmented (shared with `pinball-cst-agents`).
+#[derive(Debug, Args)]
+pub struct DemoArgs {
     /// Folder of the demonstrations (`skillbus demo pinball`): pair K is
     /// `demo-s0-K.cbor`, `demo-s1-K.cbor`.
     #[arg(long, default_value = "docs/results/pinball-demos")]
@@ -54,12 +67,32 @@ pub struct PinballCstArgs {
     /// Segment the second trajectory of a pair without the alignment bias.
     #[arg(long)]
     pub no_alignment: bool,
-    /// Seed of the segmenter's resampling draws.
-    #[arg(long, default_value_t = 1)]
-    pub seed: u64,
-    /// Output folder.
-    #[arg(long, default_value = "out/pinball-cst")]
-    pub out: PathBuf,
+}
+
+impl DemoArgs {
+    /// The segmentation settings, with resampling seed `seed`.
+    pub fn settings(&self, seed: u64) -> SegmentSettings {
+        SegmentSettings {
+            targets: self.targets,
+            expected_length: self.expected_length,
+            delta: self.delta,
+            alignment_variance: (!self.no_alignment).then_some(0.5 * 0.5),
+            noise_v: (!self.footnote_prior).then_some(self.noise_v),
+            seed,
+            ..SegmentSettings::default()
+        }
+    }
+
+    /// Pair `k` (0-based): the demonstrations from the first and the second start.
+    ///
+    /// # Errors
+    /// A missing or undecodable file.
+    pub fn load_pair(&self, k: usize) -> Result<[Trajectory; 2]> {
+        Ok([
+            load(&self.demos.join(format!("demo-s0-{k}.cbor")))?,
+            load(&self.demos.join(format!("demo-s1-{k}.cbor")))?,
+        ])
+    }
 }
 
 /// Reads one CBOR `Trajectory`.
@@ -81,25 +114,16 @@ pub fn pinball_cst(a: PinballCstArgs) -> Result<()> {
     let spec = env.spec().clone();
     let geometry = spec.geometry.clone().unwrap_or_default();
     let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
-    let settings = SegmentSettings {
-        targets: a.targets,
-        expected_length: a.expected_length,
-        delta: a.delta,
-        alignment_variance: (!a.no_alignment).then_some(0.5 * 0.5),
-        noise_v: (!a.footnote_prior).then_some(a.noise_v),
-        seed: a.seed,
-        ..SegmentSettings::default()
-    };
-    if a.pairs == 0 {
+    let settings = a.demos.settings(a.seed);
+    if a.demos.pairs == 0 {
         bail!("no demonstration pairs");
     }
     fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
     let mut files = Vec::new();
     let mut segments_all = String::new();
     let mut trees_all = String::from("pair,");
-    for k in 0..a.pairs {
-        let first = load(&a.demos.join(format!("demo-s0-{k}.cbor")))?;
-        let second = load(&a.demos.join(format!("demo-s1-{k}.cbor")))?;
+    for k in 0..a.demos.pairs {
+        let [first, second] = a.demos.load_pair(k)?;
         let t0 = Instant::now();
         let t = segment_pair(&spec, &settings, [&first, &second])?;
         let wall = t0.elapsed().as_secs_f64();

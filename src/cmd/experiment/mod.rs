@@ -6,6 +6,7 @@ mod abstraction_figures;
 mod chaining;
 mod chaining_figures;
 mod cst;
+mod cst_agents;
 mod cst_initiation;
 mod cst_segment;
 mod flat;
@@ -42,6 +43,9 @@ pub enum ExperimentCommand {
     /// CST on the Pinball demonstration pairs (seed §5.3.1): segmentation with the alignment
     /// bias, merging into skill trees, seed Fig. 5.7.
     PinballCst(cst::PinballCstArgs),
+    /// Learning curves of CST agents (options from the demonstrations' skill trees), skill
+    /// chaining from scratch and given pre-learned options (seed Fig. 5.9), Welch tests.
+    PinballCstAgents(Box<cst_agents::PinballCstAgentsArgs>),
 }
 
 /// How many runs, episodes, and where results go: shared by every experiment.
@@ -119,6 +123,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
         ExperimentCommand::PlayroomSkill(a) => playroom_skill::playroom_skill(a),
         ExperimentCommand::Playroom(a) => playroom::playroom(*a),
         ExperimentCommand::PinballCst(a) => cst::pinball_cst(a),
+        ExperimentCommand::PinballCstAgents(a) => cst_agents::pinball_cst_agents(*a),
     }
 }
 
