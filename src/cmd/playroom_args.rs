@@ -3,7 +3,8 @@
 
 use clap::{Args, ValueEnum};
 use skillbus_abstraction::DecisionRule;
-use skillbus_playroom::{OptionKind, PlayroomConfig};
+use skillbus_learn::td::TraceKind;
+use skillbus_playroom::{OptionActions, OptionKind, PlayroomConfig, TaskFeatures};
 
 /// How options learn (seed Fig. 4.9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -30,9 +31,76 @@ impl From<OptionsArg> for OptionKind {
     }
 }
 
-/// Playroom agent parameters (the learning rates are the seed's and not exposed).
+/// Which actions an option chooses from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OptionActionsArg {
+    /// All 13 (the seed's reading: τ = all for every Playroom abstraction).
+    All,
+    /// The four moves of the option's effector (a departure; the seed does not say).
+    Effector,
+}
+
+/// Eligibility trace kind.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TracesArg {
+    Replacing,
+    Accumulating,
+}
+
+/// How the task level encodes the inactive light/music settings.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TaskFeaturesArg {
+    /// The library's null abstraction: inactive settings' variables at −1 (every Fourier term 1).
+    Gated,
+    /// Inactive settings' features 0: one weight block per setting.
+    Blocks,
+}
+
+/// How options learn (defaults: seed §4.2.2 and its reading; see `skillbus_playroom::config`).
+#[derive(Debug, Clone, Args)]
+pub struct OptionLearningArgs {
+    /// Actions an option's policy chooses from.
+    #[arg(long, value_enum, default_value = "all")]
+    pub option_actions: OptionActionsArg,
+    /// Trace kind of the option learners (the seed names none).
+    #[arg(long, value_enum, default_value = "replacing")]
+    pub option_traces: TracesArg,
+    /// α of an option learning in a two-variable abstraction (seed: 0.0025).
+    #[arg(long, default_value_t = 0.0025)]
+    pub option_alpha: f64,
+    /// α of an option learning without an abstraction (seed: 0.001).
+    #[arg(long, default_value_t = 0.001)]
+    pub option_alpha_none: f64,
+    /// λ of the option learners (seed: 0.9).
+    #[arg(long, default_value_t = 0.9)]
+    pub option_lambda: f64,
+}
+
+impl OptionLearningArgs {
+    /// Applies the flags to `c`.
+    pub fn apply(&self, c: &mut PlayroomConfig) {
+        c.option.actions = match self.option_actions {
+            OptionActionsArg::All => OptionActions::All,
+            OptionActionsArg::Effector => OptionActions::Effector,
+        };
+        c.option.sarsa.traces = match self.option_traces {
+            TracesArg::Replacing => TraceKind::Replacing,
+            TracesArg::Accumulating => TraceKind::Accumulating,
+        };
+        c.option.sarsa.alpha = self.option_alpha;
+        c.option.alpha_none = self.option_alpha_none;
+        c.option.sarsa.lambda = self.option_lambda;
+    }
+}
+
+/// Playroom agent parameters.
 #[derive(Debug, Clone, Args)]
 pub struct PlayroomArgs {
+    #[command(flatten)]
+    pub learning: OptionLearningArgs,
+    /// Task-level encoding of the inactive light/music settings (the seed is silent).
+    #[arg(long, value_enum, default_value = "blocks")]
+    pub task_features: TaskFeaturesArg,
     /// Task episode step cap (the seed names none; its episodes run to ~10⁵ steps and more).
     #[arg(long, default_value_t = 1_000_000)]
     pub max_steps: u64,
@@ -60,6 +128,11 @@ impl PlayroomArgs {
             ..PlayroomConfig::default()
         };
         c.option.max_steps = self.option_max_steps;
+        self.learning.apply(&mut c);
+        c.task_features = match self.task_features {
+            TaskFeaturesArg::Gated => TaskFeatures::Gated,
+            TaskFeaturesArg::Blocks => TaskFeatures::Blocks,
+        };
         c.selection.after_episodes = self.select_after;
         c.selection.rule = DecisionRule {
             min_episodes: self.select_min_trajectories,

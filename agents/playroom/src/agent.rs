@@ -1,5 +1,5 @@
 //! The Continuous Playroom agent (seed §4.2.1–4.2.2): Sarsa(λ) at the task level over the 120
-//! task features (the library's null abstraction, 10th-order independent basis) with the 13
+//! task features ([`crate::task_basis`], 10th-order independent basis) with the 13
 //! primitive actions plus options, one option per effector–object target.
 //!
 //! * Options are created the first time a step moves an effector over an object (seed §4.2.1),
@@ -18,8 +18,8 @@
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_bus::msg::{Abstraction, ActionSpace, EnvSpec};
+use skillbus_learn::Agent;
 use skillbus_learn::td::SmdpReturn;
-use skillbus_learn::{AbstractionMap, Agent, FourierBasis};
 use skillbus_sim::playroom::features::differences_abstraction;
 use skillbus_sim::playroom::{NUM_ACTIONS, OptionTarget, STATE_DIM};
 
@@ -29,6 +29,7 @@ use crate::kind::OptionKind;
 use crate::policy::SkillPolicy;
 use crate::sessions::SessionFactory;
 use crate::skill::{NULL_ABSTRACTION, Skill, Switch};
+use crate::task_basis::TaskBasis;
 
 /// What changed during one episode.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -52,7 +53,7 @@ pub struct PlayroomAgent {
     cfg: PlayroomConfig,
     kind: OptionKind,
     library: Vec<Abstraction>,
-    task: Agent<FourierBasis>,
+    task: Agent<TaskBasis>,
     skills: Vec<Skill>,
     /// Per entry of [`OptionTarget::all`], its option.
     by_target: Vec<Option<usize>>,
@@ -98,14 +99,14 @@ impl PlayroomAgent {
             return Err(PlayroomError::NoSessions);
         }
         let library = spec.abstractions.clone();
-        let null = find(&library, NULL_ABSTRACTION)?;
+        find(&library, NULL_ABSTRACTION)?;
         let targets = OptionTarget::all();
         for t in &targets {
             find(&library, &t.name())?;
         }
         let mut seeds = ChaCha8Rng::seed_from_u64(seed);
-        let map = AbstractionMap::new(null, STATE_DIM, NUM_ACTIONS)?;
-        let task = Agent::with_abstraction(map, cfg.task.td(), seeds.next_u64())?;
+        let basis = TaskBasis::new(cfg.task_features)?;
+        let task = Agent::new(basis, NUM_ACTIONS, cfg.task.td(), seeds.next_u64())?;
         let mut agent = PlayroomAgent {
             cfg,
             kind,
@@ -142,7 +143,7 @@ impl PlayroomAgent {
     }
 
     /// The task-level learner (primitives, then options in creation order).
-    pub fn task(&self) -> &Agent<FourierBasis> {
+    pub fn task(&self) -> &Agent<TaskBasis> {
         &self.task
     }
 
@@ -171,15 +172,18 @@ impl PlayroomAgent {
         let target = self.targets[target_index];
         let seed = self.seeds.next_u64();
         let o = &self.cfg.option;
+        let actions = o.actions.of(target);
         let policy = match self.kind {
             OptionKind::None | OptionKind::Selection => SkillPolicy::learned(
                 &differences_abstraction(),
+                &actions,
                 o.sarsa.with_alpha(o.alpha_none).td(),
                 None,
                 seed,
             )?,
             OptionKind::Given => SkillPolicy::learned(
                 find(&self.library, &target.name())?,
+                &actions,
                 o.sarsa.td(),
                 None,
                 seed,

@@ -4,7 +4,10 @@ use skillbus_abstraction::{DecisionRule, SelectorConfig};
 use skillbus_learn::TdConfig;
 use skillbus_learn::td::TraceKind;
 
+use skillbus_sim::playroom::{NUM_ACTIONS, OptionTarget};
+
 use crate::error::PlayroomError;
+use crate::task_basis::TaskFeatures;
 
 /// Sarsa(λ) parameters of one learner.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -13,18 +16,48 @@ pub struct Sarsa {
     pub gamma: f64,
     pub lambda: f64,
     pub epsilon: f64,
+    /// The seed names no trace kind. skillbus's replacing traces set e_i = α_i φ_i for every
+    /// non-zero feature of the action taken, and a Fourier feature is non-zero almost
+    /// everywhere: an action taken again has its trace replaced by the latest φ, so a run of
+    /// the same action (the usual way across a room) keeps no trace of its earlier states.
+    pub traces: TraceKind,
 }
 
 impl Sarsa {
-    /// As a [`TdConfig`] with replacing traces (the traces every skillbus learner uses).
+    /// As a [`TdConfig`].
     pub fn td(&self) -> TdConfig {
-        TdConfig::sarsa(self.alpha, self.gamma, self.lambda, self.epsilon)
-            .with_traces(TraceKind::Replacing)
+        TdConfig::sarsa(self.alpha, self.gamma, self.lambda, self.epsilon).with_traces(self.traces)
     }
 
     /// The same with another α.
     pub fn with_alpha(self, alpha: f64) -> Sarsa {
         Sarsa { alpha, ..self }
+    }
+}
+
+/// Which primitive actions an option's policy chooses from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum OptionActions {
+    /// All 13 (the library's τ is "all" for every Playroom abstraction, and the seed's random
+    /// sample policy draws "from the 13 available actions").
+    #[default]
+    All,
+    /// Only the four moves of the option's own effector: the other effectors' moves and
+    /// interact never bring that effector closer, and each is a −1 self-loop in a pair
+    /// abstraction. The seed does not say; this is a departure behind a flag.
+    Effector,
+}
+
+impl OptionActions {
+    /// The primitive actions of an option for `target`, ascending.
+    pub fn of(self, target: OptionTarget) -> Vec<u32> {
+        match self {
+            OptionActions::All => (0..NUM_ACTIONS as u32).collect(),
+            OptionActions::Effector => {
+                let e = 4 * target.effector.index() as u32;
+                (e..e + 4).collect()
+            }
+        }
     }
 }
 
@@ -36,6 +69,8 @@ pub struct OptionLearning {
     pub sarsa: Sarsa,
     /// α without an abstraction: the 30 differences, 10th-order independent basis (seed: 0.001).
     pub alpha_none: f64,
+    /// The actions an option's policy chooses from.
+    pub actions: OptionActions,
     /// α of an option that committed to the null abstraction (120 task features, 10th-order
     /// independent, 1320 terms). The seed names none; the task level's 0.00005 is used, the
     /// rate chosen for that same representation.
@@ -83,6 +118,8 @@ pub struct PlayroomConfig {
     /// The task level: Sarsa(λ) over the 120 task features, 10th-order independent basis
     /// (seed: α = 0.00005, γ = 1, λ = 0.9, ε = 0.01).
     pub task: Sarsa,
+    /// How the task level encodes the inactive light/music settings (seed: silent).
+    pub task_features: TaskFeatures,
     pub option: OptionLearning,
     pub selection: SelectionSettings,
     /// Task Q of a new option's action everywhere (the value every action starts with).
@@ -99,14 +136,18 @@ impl Default for PlayroomConfig {
                 gamma: 1.0,
                 lambda: 0.9,
                 epsilon: 0.01,
+                traces: TraceKind::Replacing,
             },
+            task_features: TaskFeatures::Blocks,
             option: OptionLearning {
                 sarsa: Sarsa {
                     alpha: 0.0025,
                     gamma: 1.0,
                     lambda: 0.9,
                     epsilon: 0.01,
+                    traces: TraceKind::Replacing,
                 },
+                actions: OptionActions::All,
                 alpha_none: 0.001,
                 alpha_null: 0.00005,
                 max_steps: 1000,
@@ -170,6 +211,8 @@ mod tests {
         );
         assert_eq!(c.option.sarsa.alpha, 0.0025);
         assert_eq!(c.option.alpha_none, 0.001);
+        assert_eq!(c.option.actions, OptionActions::All);
+        assert_eq!(c.task_features, TaskFeatures::Blocks);
         assert_eq!(c.selection.selector.selection_order, Some(2));
         assert_eq!(c.selection.rule.min_episodes, 5);
         assert!(c.validate().is_ok());

@@ -22,9 +22,10 @@ pub mod policy;
 pub mod sessions;
 pub mod single;
 pub mod skill;
+pub mod task_basis;
 
 pub use agent::{EpisodeChanges, PlayroomAgent};
-pub use config::{OptionLearning, PlayroomConfig, Sarsa, SelectionSettings};
+pub use config::{OptionActions, OptionLearning, PlayroomConfig, Sarsa, SelectionSettings};
 pub use episode::EpisodeReport;
 pub use error::PlayroomError;
 pub use kind::OptionKind;
@@ -32,3 +33,4 @@ pub use policy::SkillPolicy;
 pub use sessions::{SessionFactory, local_sessions};
 pub use single::{SkillLearner, SkillStart};
 pub use skill::{Skill, Switch};
+pub use task_basis::{TaskBasis, TaskFeatures};

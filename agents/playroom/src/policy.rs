@@ -6,8 +6,9 @@
 //! Options learn on-policy, from their own executions only (seed §4.2.2: Sarsa(λ) with
 //! λ = 0.9), which is why this is not [`skillbus_learn::options::OptionPolicy`] (one-step
 //! off-policy Q-learning from every transition, the skill-chaining learner of Table 3.1).
-//! Every Playroom abstraction keeps all 13 actions (τ = all), so local and primitive actions
-//! coincide; [`SkillPolicy::learned`] refuses any other τ.
+//! Every Playroom abstraction keeps all 13 actions (τ = all); the option may choose from fewer
+//! ([`crate::config::OptionActions`]), which replaces τ, and its local actions are then mapped
+//! back to primitives.
 
 use skillbus_abstraction::InitialValue;
 use skillbus_bus::msg::Abstraction;
@@ -27,31 +28,34 @@ pub enum SkillPolicy {
         /// Name of the abstraction.
         abstraction: String,
         agent: Box<Agent<FourierBasis>>,
+        /// Primitive action of each local action.
+        actions: Vec<u32>,
     },
     /// The shortest-path policy toward the target.
     Optimal(OptionTarget),
 }
 
 impl SkillPolicy {
-    /// A learner over `abstraction` with zero weights, or with Q(s, a) = V(s) of `initial`
+    /// A learner over `abstraction`'s features choosing among the primitive `actions` (they
+    /// replace the abstraction's τ), with zero weights, or with Q(s, a) = V(s) of `initial`
     /// (upgraded to the abstraction's own basis, seed §4.1.2) when given.
     ///
     /// # Errors
-    /// An abstraction that does not fit the Playroom, keeps fewer than all 13 actions, or an
-    /// initial value over other inputs or a basis that cannot be upgraded.
+    /// An abstraction that does not fit the Playroom, no or unknown actions, or an initial
+    /// value over other inputs or a basis that cannot be upgraded.
     pub fn learned(
         abstraction: &Abstraction,
+        actions: &[u32],
         td: skillbus_learn::TdConfig,
         initial: Option<&InitialValue>,
         seed: u64,
     ) -> Result<SkillPolicy, PlayroomError> {
-        let map = AbstractionMap::new(abstraction, STATE_DIM, NUM_ACTIONS)?;
-        if map.actions() != (0..NUM_ACTIONS as u32).collect::<Vec<_>>() {
-            return Err(PlayroomError::NotPlayroom(format!(
-                "abstraction {:?} restricts the actions; Playroom options use all 13",
-                abstraction.name
-            )));
-        }
+        let restricted = Abstraction {
+            actions: Some(actions.to_vec()),
+            ..abstraction.clone()
+        };
+        let map = AbstractionMap::new(&restricted, STATE_DIM, NUM_ACTIONS)?;
+        let actions = map.actions().to_vec();
         let mut agent = Agent::with_abstraction(map, td, seed)?;
         if let Some(v) = initial {
             if v.abstraction != abstraction.name {
@@ -60,12 +64,13 @@ impl SkillPolicy {
                     v.abstraction, abstraction.name
                 )));
             }
-            let q = v.upgrade(abstraction.fourier)?.to_policy(NUM_ACTIONS);
+            let q = v.upgrade(abstraction.fourier)?.to_policy(actions.len());
             agent.load_policy(&q)?;
         }
         Ok(SkillPolicy::Learned {
             abstraction: abstraction.name.clone(),
             agent: Box::new(agent),
+            actions,
         })
     }
 
@@ -91,7 +96,10 @@ impl SkillPolicy {
     /// A bad state.
     pub fn begin(&mut self, state: &[f64]) -> Result<u32, PlayroomError> {
         match self {
-            SkillPolicy::Learned { agent, .. } => Ok(agent.begin(state)? as u32),
+            SkillPolicy::Learned { agent, actions, .. } => {
+                let local = agent.begin(state)?;
+                Ok(primitive(actions, local))
+            }
             SkillPolicy::Optimal(target) => optimal(*target, state),
         }
     }
@@ -107,9 +115,9 @@ impl SkillPolicy {
         reached: bool,
     ) -> Result<Option<u32>, PlayroomError> {
         match self {
-            SkillPolicy::Learned { agent, .. } => {
+            SkillPolicy::Learned { agent, actions, .. } => {
                 let next = agent.step(OPTION_STEP_REWARD, next_state, reached)?;
-                Ok(next.map(|a| a as u32))
+                Ok(next.map(|a| primitive(actions, a)))
             }
             SkillPolicy::Optimal(target) => {
                 if reached {
@@ -134,6 +142,14 @@ impl SkillPolicy {
         }
         Ok(())
     }
+}
+
+/// The primitive of local action `local` (the learner only returns local actions it has).
+fn primitive(actions: &[u32], local: usize) -> u32 {
+    actions
+        .get(local)
+        .copied()
+        .unwrap_or(skillbus_sim::playroom::rules::INTERACT)
 }
 
 fn optimal(target: OptionTarget, state: &[f64]) -> Result<u32, PlayroomError> {

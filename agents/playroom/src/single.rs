@@ -106,7 +106,13 @@ impl SkillLearner {
             .sarsa
             .with_alpha(option_alpha(&abstraction, cfg))
             .td();
-        let policy = SkillPolicy::learned(&abstraction, td, initial.as_ref(), policy_seed)?;
+        let policy = SkillPolicy::learned(
+            &abstraction,
+            &cfg.option.actions.of(target),
+            td,
+            initial.as_ref(),
+            policy_seed,
+        )?;
         Ok(SkillLearner {
             target,
             policy,

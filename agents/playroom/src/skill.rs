@@ -139,6 +139,12 @@ impl Skill {
         &self.switches
     }
 
+    /// The primitive action the running execution took last (its next one, once
+    /// [`step`](Self::step) returned it), if an execution ran.
+    pub fn last_action(&self) -> Option<u32> {
+        (self.executions > 0).then_some(self.action)
+    }
+
     /// I_o: the option may start wherever its effector is not over its object.
     pub fn can_start(&self, state: &[f64]) -> bool {
         !self.target.reached(state)
@@ -246,7 +252,13 @@ impl Skill {
             .sarsa
             .with_alpha(option_alpha(abstraction, cfg))
             .td();
-        let policy = SkillPolicy::learned(abstraction, td, Some(&selection.initial), seed)?;
+        let policy = SkillPolicy::learned(
+            abstraction,
+            &cfg.option.actions.of(self.target),
+            td,
+            Some(&selection.initial),
+            seed,
+        )?;
         let switch = Switch {
             option: self.target.name(),
             from: self.policy.abstraction().to_owned(),

@@ -12,8 +12,8 @@ use skillbus_abstraction::{LocalSession, Selection, SelectionSession, Selector, 
 use skillbus_bus::Env;
 use skillbus_bus::msg::{Action, Trajectory};
 use skillbus_playroom::{
-    OptionKind, PlayroomAgent, PlayroomConfig, SessionFactory, Skill, SkillLearner, SkillPolicy,
-    SkillStart, local_sessions,
+    OptionActions, OptionKind, PlayroomAgent, PlayroomConfig, SessionFactory, Skill, SkillLearner,
+    SkillPolicy, SkillStart, local_sessions,
 };
 use skillbus_sim::playroom::features::abstraction_library;
 use skillbus_sim::playroom::rules::apply;
@@ -310,4 +310,46 @@ fn single_skill_selection_from_optimal_samples_picks_the_pair() {
         assert!(r.steps >= 1 && r.steps <= 1000);
         assert_eq!(r.ret, -(r.steps as f64));
     }
+}
+
+#[test]
+fn effector_options_move_only_their_effector_and_keep_the_fit_per_move() {
+    let target = OptionTarget::all()[7]; // marker over the light switch
+    let mut cfg = PlayroomConfig::default();
+    cfg.option.actions = OptionActions::Effector;
+    assert_eq!(cfg.option.actions.of(target), vec![4, 5, 6, 7]);
+    assert_eq!(OptionActions::All.of(target), (0..13).collect::<Vec<u32>>());
+    let start = SkillStart::Selected {
+        policy: SamplePolicy::Optimal,
+        samples: 20,
+        max_steps: 1000,
+    };
+    let mut l = SkillLearner::new(target, start, &cfg, 400, 3).unwrap();
+    // Q(s, a) = V(s) for each of the four moves.
+    let abs = skillbus_sim::playroom::features::pair_abstraction(target);
+    let want = l
+        .selection()
+        .unwrap()
+        .initial
+        .upgrade(abs.fourier)
+        .unwrap()
+        .to_policy(4);
+    assert_eq!(l.policy().agent().unwrap().to_policy(), want);
+    l.episode().unwrap();
+    // In an agent, every primitive an effector option chooses is one of its moves.
+    let mut e = env(8);
+    let mut c = config(3000);
+    c.option.actions = OptionActions::Effector;
+    let mut agent = PlayroomAgent::new(e.spec(), OptionKind::Given, c, 4, None).unwrap();
+    let mut checked = 0;
+    drive(&mut agent, &mut e, |agent, _, _| {
+        if let Some(s) = agent.running() {
+            let e = s.target().effector.index() as u32;
+            if let Some(a) = s.last_action() {
+                assert!((4 * e..4 * e + 4).contains(&a), "{} chose {a}", s.name());
+                checked += 1;
+            }
+        }
+    });
+    assert!(checked > 0);
 }

@@ -11,6 +11,7 @@ use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, run_experime
 use skillbus_playroom::{PlayroomConfig, PlayroomError, SkillLearner, SkillStart};
 use skillbus_sim::playroom::{OptionTarget, SamplePolicy};
 
+use super::super::playroom_args::OptionLearningArgs;
 use super::steps::{write_step_tests, write_steps};
 use super::{HarnessArgs, write_results};
 
@@ -38,6 +39,8 @@ impl Which {
 pub struct PlayroomSkillArgs {
     #[command(flatten)]
     pub harness: HarnessArgs,
+    #[command(flatten)]
+    pub learning: OptionLearningArgs,
     /// The option target, `effector-object` (e.g. `hand-ball`).
     #[arg(long, default_value = "hand-ball")]
     pub target: String,
@@ -68,7 +71,8 @@ pub fn playroom_skill(a: PlayroomSkillArgs) -> Result<()> {
     if a.conditions.is_empty() {
         bail!("no conditions to run");
     }
-    let cfg = PlayroomConfig::default();
+    let mut cfg = PlayroomConfig::default();
+    a.learning.apply(&mut cfg);
     let (max_steps, samples, sample_max) = (a.max_steps, a.samples, a.sample_max_steps);
     let conditions: Vec<Condition<'_>> = a
         .conditions
