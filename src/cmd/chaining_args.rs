@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use skillbus_chaining::ChainingConfig;
-use skillbus_chaining::config::Weighting;
+use skillbus_chaining::config::{InitialValue, Weighting};
 
 /// Which of the seed's settings to start from (Table 3.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -31,6 +31,21 @@ impl From<WeightingArg> for Weighting {
             WeightingArg::Seed => Weighting::Seed,
             WeightingArg::Balanced => Weighting::Balanced,
             WeightingArg::Uniform => Weighting::Uniform,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum InitialValueArg {
+    Q,
+    Backup,
+}
+
+impl From<InitialValueArg> for InitialValue {
+    fn from(v: InitialValueArg) -> InitialValue {
+        match v {
+            InitialValueArg::Q => InitialValue::Q,
+            InitialValueArg::Backup => InitialValue::Backup,
         }
     }
 }
@@ -99,6 +114,14 @@ pub struct ChainingArgs {
     /// (false, the seed's wording).
     #[arg(long)]
     pub init_restrict_early: Option<bool>,
+    /// Q(s, o) at admission from the task's Q(s, a) of the triggering transitions (`q`, the
+    /// seed's wording) or from their one-step backups r + max Q(s', ·) (`backup`).
+    #[arg(long, value_enum)]
+    pub initial_value: Option<InitialValueArg>,
+    /// Initiation classifier: keep training a set after it has converged (true, the seed's
+    /// reading) or freeze it then (false, default).
+    #[arg(long)]
+    pub init_keep_learning: Option<bool>,
     /// Initiation classifier: class weights.
     #[arg(long, value_enum)]
     pub weighting: Option<WeightingArg>,
@@ -136,6 +159,11 @@ impl ChainingArgs {
         set(&mut c.initiation.convergence, self.init_convergence);
         set(&mut c.initiation.max_distance, self.init_distance);
         set(&mut c.initiation.restrict_early, self.init_restrict_early);
+        set(&mut c.initiation.keep_learning, self.init_keep_learning);
+        set(
+            &mut c.option.initial_value,
+            self.initial_value.map(Into::into),
+        );
         set(&mut c.initiation.weighting, self.weighting.map(Into::into));
         Ok(c)
     }

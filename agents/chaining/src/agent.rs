@@ -21,7 +21,7 @@ use skillbus_learn::{
     LogisticConfig,
 };
 
-use crate::config::ChainingConfig;
+use crate::config::{ChainingConfig, InitialValue};
 use crate::error::ChainingError;
 use crate::initiation::ChainInitiation;
 use crate::tree::{SkillNode, SkillTree, Stage, Target, TargetEvent};
@@ -182,6 +182,14 @@ impl ChainingAgent {
         &self.inner
     }
 
+    /// Task-level Q(state, ·): primitives, then admitted options in admission order.
+    ///
+    /// # Errors
+    /// A bad state.
+    pub fn task_values(&mut self, state: &[f64]) -> Result<Vec<f64>, ChainingError> {
+        Ok(self.inner.task_values(state)?)
+    }
+
     /// Episodes finished.
     pub fn episodes(&self) -> u64 {
         self.episode
@@ -242,7 +250,7 @@ impl ChainingAgent {
         if let Some(end) = obs.ended {
             self.learn_initiation(&end)?;
         }
-        self.check_events(&s, a, terminal, running)?;
+        self.check_events(&s, a, reward, next_state, terminal, running)?;
         match obs.next {
             Some(d) => {
                 self.take_decision(d.action, d.choice, ended, next_state);
@@ -257,8 +265,9 @@ impl ChainingAgent {
 
     /// Labels an execution's states for its initiation classifier (seed §3.3.1): every state
     /// of a successful execution is positive, the start state of a failed one negative.
-    /// Converged sets are no longer trained.
+    /// Converged sets are trained further only with `cfg.initiation.keep_learning`.
     fn learn_initiation(&mut self, end: &OptionEnd) -> Result<(), ChainingError> {
+        let keep_learning = self.cfg.initiation.keep_learning;
         let Some(node) = self.tree.nodes.get_mut(end.slot) else {
             return Ok(());
         };
@@ -266,10 +275,11 @@ impl ChainingAgent {
         if end.succeeded() {
             node.successes += 1;
         }
-        let Stage::Learning { fresh, .. } = &mut node.stage else {
-            return Ok(());
-        };
-        *fresh = true;
+        match &mut node.stage {
+            Stage::Learning { fresh, .. } => *fresh = true,
+            Stage::Converged { .. } if keep_learning => {}
+            _ => return Ok(()),
+        }
         let classifier = self.inner.option_mut(end.slot)?.initiation_mut();
         if end.succeeded() {
             let examples: Vec<(Vec<f64>, bool)> =
@@ -287,6 +297,8 @@ impl ChainingAgent {
         &mut self,
         s: &[f64],
         a: u32,
+        reward: f64,
+        next_state: &[f64],
         terminal: bool,
         running: Option<usize>,
     ) -> Result<(), ChainingError> {
@@ -302,24 +314,55 @@ impl ChainingAgent {
             if !fired {
                 continue;
             }
-            let mut q_sa = None;
+            let create = self.should_create(e, running);
+            let gestating = self.tree.events[e]
+                .options
+                .iter()
+                .any(|&n| self.tree.nodes[n].gestating());
+            if !(create || gestating) {
+                continue;
+            }
+            let q = self.trigger_value(s, a, reward, next_state, terminal)?;
             for &n in &self.tree.events[e].options {
                 let node = &mut self.tree.nodes[n];
                 if let Stage::Gestating { best_q, .. } = &mut node.stage {
-                    let q = match q_sa {
-                        Some(q) => q,
-                        None => *q_sa.insert(self.inner.task_values(s)?[a as usize]),
-                    };
                     *best_q = best_q.max(q);
                     node.triggers.push(s.to_vec());
                 }
             }
-            if self.should_create(e, running) {
-                let q = self.inner.task_values(s)?[a as usize];
+            if create {
                 self.create(e, s, q)?;
             }
         }
         Ok(())
+    }
+
+    /// The value sampled from a transition s –a→ s' that triggered a target (seed §3.3.1: Q(s, o)
+    /// starts at the largest of these): the task's Q(s, a), or with
+    /// [`InitialValue::Backup`] its one-step backup r + γ max_b Q(s', b) over the actions
+    /// available at s' (r alone when s' is terminal).
+    fn trigger_value(
+        &mut self,
+        s: &[f64],
+        a: u32,
+        reward: f64,
+        next_state: &[f64],
+        terminal: bool,
+    ) -> Result<f64, ChainingError> {
+        match self.cfg.option.initial_value {
+            InitialValue::Q => Ok(self.inner.task_values(s)?[a as usize]),
+            InitialValue::Backup if terminal => Ok(reward),
+            InitialValue::Backup => {
+                let q = self.inner.task_values(next_state)?;
+                let mut best = q[..self.actions].iter().copied().fold(f64::MIN, f64::max);
+                for (slot, &open) in self.inner.initiation_now().iter().enumerate() {
+                    if let (true, Some(i)) = (open, self.inner.action_of(slot)?) {
+                        best = best.max(q[i]);
+                    }
+                }
+                Ok(reward + self.cfg.task.gamma * best)
+            }
+        }
     }
 
     /// A new option for event `e` (seed §3.2.3): discovery on, the event still open, not

@@ -51,6 +51,24 @@ pub struct OptionConfig {
     /// c of R_o = R + c·T (eq. 3.2). The seed gives no value; 0 makes every option a
     /// shortest-path problem to its target under the task's own step costs.
     pub completion_reward: f64,
+    /// What Q(s, o) is initialised from, per transition that triggered the option's target
+    /// during gestation (the largest is used).
+    pub initial_value: InitialValue,
+}
+
+/// The value of a transition s –a→ s' that triggered an option's target (seed §3.3.1: "we
+/// sampled the Q values of transitions that triggered the option's target event during its
+/// gestation, and initialized Q(s, o) to the maximum of these values").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InitialValue {
+    /// The task's Q(s, a) (the literal reading, default).
+    Q,
+    /// Its one-step backup r + γ max_b Q(s', b): for the goal option the goal reward itself.
+    /// Q(s, a) near the goal is still far below it after a few episodes, and keeps rising
+    /// after admission, so an option admitted with it is soon below the primitives there and,
+    /// at ε = 0.01, is hardly ever executed.
+    Backup,
 }
 
 impl Default for OptionConfig {
@@ -61,6 +79,7 @@ impl Default for OptionConfig {
             gamma: 1.0,
             epsilon: 0.01,
             completion_reward: 0.0,
+            initial_value: InitialValue::Q,
         }
     }
 }
@@ -111,6 +130,12 @@ pub struct InitiationConfig {
     /// (default on: on the first Pinball instance the over-general sets of options still
     /// learning cost many failed 250-step executions; see the README).
     pub restrict_early: bool,
+    /// Keep training an initiation set with the examples of later executions once it has
+    /// converged (true: the seed's reading — ch. 5 says CST's sets were "updated thereafter as
+    /// in Chapter 3"). Default false, frozen at convergence: retraining (k sweeps over all
+    /// examples per new one) made a 30-run experiment more than twice as costly, and no gain
+    /// was measured (see docs/results/pinball-chaining-first-diagnosis/).
+    pub keep_learning: bool,
     /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
     /// amplifies the majority class, against its stated aim "to balance positive and negative
     /// examples"; on the first Pinball instance it also learned worse (see the README).
@@ -127,6 +152,7 @@ impl Default for InitiationConfig {
             convergence_episodes: 2,
             max_distance: 0.1,
             restrict_early: true,
+            keep_learning: false,
             weighting: Weighting::Balanced,
         }
     }

@@ -41,11 +41,11 @@ impl ChainInitiation {
         }
     }
 
-    /// Fewer than two classes seen.
-    fn one_class(&self) -> bool {
+    /// (No positive example yet, positives only.)
+    fn classes(&self) -> (bool, bool) {
         let data = self.inner.data();
         let pos = data.positives_count();
-        pos == 0 || pos == data.len()
+        (pos == 0, pos > 0 && pos == data.len())
     }
 
     fn near_known(&mut self, state: &[f64]) -> bool {
@@ -63,12 +63,17 @@ impl InitiationClassifier for ChainInitiation {
     }
 
     fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
-        if self.one_class() {
-            // Validate the state as the classifier would.
-            self.inner.score(state)?;
-            return Ok(self.near_known(state));
+        match self.classes() {
+            (true, _) => {
+                // Validate the state as the classifier would.
+                self.inner.score(state)?;
+                Ok(self.near_known(state))
+            }
+            // Successes only: the classifier (true everywhere on one class, or within δ_max of
+            // its positives once restricted), and near the triggers.
+            (false, true) => Ok(self.inner.predict(state)? || self.near_known(state)),
+            (false, false) => self.inner.predict(state),
         }
-        self.inner.predict(state)
     }
 
     fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
@@ -116,11 +121,21 @@ mod tests {
         f.add_example(&[0.5, 0.5], false).unwrap();
         assert!(!f.predict(&[0.2, 0.2]).unwrap());
         assert!(f.predict(&[0.9, 0.95]).unwrap());
-        // Successes only: near them too.
-        i.add_examples(&[(vec![0.9, 0.9], true), (vec![0.8, 0.85], true)])
-            .unwrap();
+        // Successes only: the classifier is true everywhere on one class (the seed's set)...
+        let succ = [(vec![0.9, 0.9], true), (vec![0.8, 0.85], true)];
+        let mut open = i.clone();
+        open.add_examples(&succ).unwrap();
+        assert!(open.predict(&[0.75, 0.8]).unwrap());
+        assert!(
+            open.predict(&[0.2, 0.2]).unwrap(),
+            "one class: true everywhere"
+        );
+        // ...and, restricted to δ_max, near the successes and the triggers.
+        i.set_max_distance(Some(0.1));
+        i.add_examples(&succ).unwrap();
         assert!(i.predict(&[0.75, 0.8]).unwrap());
         assert!(!i.predict(&[0.6, 0.6]).unwrap());
+        i.set_max_distance(None);
         // Both classes: the classifier decides (positives near (0.9, 0.9), negatives far).
         i.add_example(&[0.1, 0.1], false).unwrap();
         assert!(i.predict(&[0.6, 0.6]).unwrap());

@@ -20,7 +20,7 @@ pub mod skills;
 pub mod tree;
 
 pub use agent::{ChainingAgent, LearnedOptions, TreeChanges};
-pub use config::ChainingConfig;
+pub use config::{ChainingConfig, InitialValue};
 pub use episode::{EpisodeReport, TracePoint};
 pub use error::ChainingError;
 pub use skills::Announcer;

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use skillbus_bus::Env;
-use skillbus_chaining::{ChainingAgent, ChainingConfig, Stage, Target};
+use skillbus_chaining::{ChainingAgent, ChainingConfig, InitialValue, Stage, Target};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 
 fn table(name: &str, seed: u64) -> Pinball {
@@ -169,4 +169,76 @@ fn given_options_are_used_but_not_added_to() {
     }
     assert_eq!(given.tree().nodes.len(), nodes);
     assert!(used > 0, "the given options were never executed");
+}
+
+/// Runs seed `seed` until node 0 has converged and then been executed `after` more times (at
+/// most `episodes` episodes); returns its classifier's example counts at convergence and at the
+/// end, or `None` if that did not happen.
+fn examples_after_convergence(
+    seed: u64,
+    keep_learning: bool,
+    after: u32,
+    episodes: usize,
+) -> Option<(usize, usize)> {
+    let mut env = table("simple", seed);
+    let mut cfg = config();
+    cfg.initiation.keep_learning = keep_learning;
+    // With Q(s, a) as the initial value the goal option is mostly never executed (see
+    // `the_goal_option_starts_at_the_goal_reward_with_backups`).
+    cfg.option.initial_value = InitialValue::Backup;
+    cfg.tree.max_branching = Some(1);
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed).unwrap();
+    let mut at = None;
+    for _ in 0..episodes {
+        agent.episode(&mut env, None, false).unwrap();
+        let Some(root) = agent.tree().nodes.first() else {
+            continue;
+        };
+        let examples = agent.options().option(0).unwrap().initiation().examples();
+        match at {
+            None if root.converged() => at = Some((root.executions, examples)),
+            Some((x, e)) if root.executions >= x + after => return Some((e, examples)),
+            _ => {}
+        }
+    }
+    None
+}
+
+#[test]
+fn converged_initiation_sets_keep_learning_unless_frozen() {
+    // The seed keeps updating a converged set (ch. 5: "updated thereafter as in Chapter 3");
+    // before, a converged set was frozen, so states it failed from were never removed. Both
+    // settings behave the same until the set converges, so one seed serves both.
+    let (seed, (at, end)) = (1..8)
+        .find_map(|seed| examples_after_convergence(seed, true, 3, 120).map(|r| (seed, r)))
+        .expect("no seed converged its goal option in 120 episodes");
+    assert!(end > at, "no example added after convergence: {at} → {end}");
+    let (at, end) = examples_after_convergence(seed, false, 3, 120).unwrap();
+    assert_eq!(at, end, "a frozen set was trained");
+}
+
+/// Episodes until node 0 is admitted (at most 60); the agent then.
+fn admitted_root(initial_value: InitialValue, seed: u64) -> ChainingAgent {
+    let mut env = table("simple", seed);
+    let mut cfg = config();
+    cfg.option.initial_value = initial_value;
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed).unwrap();
+    for _ in 0..60 {
+        agent.episode(&mut env, None, false).unwrap();
+        if agent.tree().nodes.first().is_some_and(|n| !n.gestating()) {
+            return agent;
+        }
+    }
+    panic!("node 0 not admitted in 60 episodes");
+}
+
+#[test]
+fn the_goal_option_starts_at_the_goal_reward_with_backups() {
+    // The goal is reached by the triggering transitions themselves, so their one-step backup is
+    // the goal reward; the task's Q(s, a) there is still far below it after a few episodes
+    // (the reason the default-admitted goal option is hardly ever chosen).
+    let q0 = |v| admitted_root(v, 4).tree().nodes[0].initial_value.unwrap();
+    assert_eq!(q0(InitialValue::Backup), 10_000.0);
+    let q = q0(InitialValue::Q);
+    assert!(q < 5_000.0, "Q(s, a) of the triggering transitions: {q}");
 }
