@@ -210,8 +210,8 @@ mod tests {
         let mut agent = ChainingAgent::with_options(env.spec(), cfg, 1, learned).unwrap();
         let inner = agent.options();
         assert_eq!(inner.options(), 4);
-        for n in 0..4 {
-            assert_eq!(inner.links(n).unwrap().target, parents[n]);
+        for (n, parent) in parents.iter().enumerate() {
+            assert_eq!(inner.links(n).unwrap().target, *parent);
             assert!(inner.action_of(n).unwrap().is_some(), "admitted");
         }
         // Sibling 2 excludes its parent and its elder sibling; 3 excludes 2 and 0.
