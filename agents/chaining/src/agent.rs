@@ -6,9 +6,7 @@
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{
-    Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, StateFeature,
-};
+use skillbus_bus::msg::{Abstraction, ActionSpace, EnvSpec};
 use skillbus_learn::InitiationClassifier;
 use skillbus_learn::flat::sarsa_agent;
 use skillbus_learn::options::{
@@ -18,7 +16,6 @@ use skillbus_learn::options::{
 use skillbus_learn::td::TraceKind;
 use skillbus_learn::{
     AbstractionMap, Agent, ConvergenceTest, FlatConfig, FourierBasis, LogisticClassifier,
-    LogisticConfig,
 };
 
 use crate::config::{ChainingConfig, InitialValue};
@@ -90,16 +87,7 @@ impl ChainingAgent {
         let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
         let mut seeds = ChaCha8Rng::seed_from_u64(seed);
         let task = task_agent(&cfg, bounds.clone(), actions, seeds.next_u64())?;
-        let option_abstraction = Abstraction {
-            name: "full-state".into(),
-            features: (0..bounds.len() as u32).map(StateFeature::Var).collect(),
-            bounds: bounds.clone(),
-            actions: None,
-            fourier: FourierSpec {
-                order: cfg.option.order,
-                kind: FourierKind::Full,
-            },
-        };
+        let option_abstraction = crate::given::option_abstraction(&bounds, &cfg);
         AbstractionMap::new(&option_abstraction, bounds.len(), actions)?;
         Ok(ChainingAgent {
             inner: OptionAgent::new(task, OptionAgentConfig::default()),
@@ -440,17 +428,7 @@ impl ChainingAgent {
 
     /// A fresh initiation classifier (true everywhere).
     fn classifier(&self) -> Result<LogisticClassifier, ChainingError> {
-        let i = &self.cfg.initiation;
-        Ok(LogisticClassifier::new(
-            self.bounds.clone(),
-            LogisticConfig {
-                degree: i.degree,
-                learning_rate: i.learning_rate,
-                sweeps_per_point: i.sweeps,
-                weighting: i.weighting.into(),
-                max_distance: None,
-            },
-        )?)
+        crate::given::initiation_classifier(&self.bounds, &self.cfg.initiation)
     }
 
     /// Ends the episode: gestation countdowns, admissions, the convergence test of every
