@@ -4,52 +4,17 @@
 //! become converged nodes of a skill-chaining tree.
 #![allow(clippy::unwrap_used)]
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{FourierKind, FourierSpec, SegmentParams, Trajectory};
 use skillbus_chaining::ChainingConfig;
-use skillbus_cst::synthetic::{Skill, abstractions, located_demonstration};
+use skillbus_cst::synthetic::abstractions;
 use skillbus_cst::{
     ActionShape, CstOptionsConfig, CstSetup, Demonstration, EnvShape, TreeBuilder, chaining_options,
 };
 
-const VARS: usize = 4;
-const GAMMA: f64 = 0.9;
-
-fn params() -> SegmentParams {
-    SegmentParams {
-        segment_order: 2,
-        merge: Some(FourierSpec {
-            order: 5,
-            kind: FourierKind::Full,
-        }),
-        expected_length: 100.0,
-        max_particles: 100,
-        kept_particles: 50,
-        noise_variance: 0.09,
-        noise_scale: 0.001,
-        weight_scale: 100.0,
-        merge_prior: None,
-        gamma: GAMMA,
-        alignment_variance: Some(0.25),
-        require_overlap: true,
-        seed: 3,
-    }
-}
+mod support;
+use support::{VARS, demos, params, skills};
 
 fn tree(seed: u64) -> (TreeBuilder, EnvShape) {
-    let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
-    let skills = vec![
-        Skill::random(&mut rng, 0),
-        Skill::random(&mut rng, 2),
-        Skill::random(&mut rng, 1),
-    ];
-    let trajectories: Vec<Trajectory> = (0..2)
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed * 10 + i);
-            located_demonstration(&mut rng, &skills, VARS, 150, 0.3, GAMMA, &format!("d{i}")).0
-        })
-        .collect();
+    let trajectories = demos(&skills(100 + seed), seed);
     let shape = EnvShape::infer(&trajectories).unwrap();
     let setup = CstSetup::new(&abstractions(VARS + 1, 5), &params(), &shape).unwrap();
     let mut b = TreeBuilder::new(setup);

@@ -5,55 +5,14 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{
-    Action, FourierKind, FourierSpec, SegmentParams, SkillDef, Termination, Trajectory,
-};
-use skillbus_cst::synthetic::{Skill, abstractions, located_demonstration};
+use skillbus_bus::msg::{Action, SkillDef, Termination, Trajectory};
+use skillbus_cst::synthetic::abstractions;
 use skillbus_cst::{ActionShape, CstSetup, EnvShape, SkillsConfig, TreeBuilder};
 use skillbus_learn::FourierBasis;
 use skillbus_learn::classifier::accepts;
 
-const VARS: usize = 4;
-const GAMMA: f64 = 0.9;
-
-fn params() -> SegmentParams {
-    SegmentParams {
-        segment_order: 2,
-        merge: Some(FourierSpec {
-            order: 5,
-            kind: FourierKind::Full,
-        }),
-        expected_length: 100.0,
-        max_particles: 100,
-        kept_particles: 50,
-        noise_variance: 0.09,
-        noise_scale: 0.001,
-        weight_scale: 100.0,
-        merge_prior: None,
-        gamma: GAMMA,
-        alignment_variance: Some(0.25),
-        require_overlap: true,
-        seed: 3,
-    }
-}
-
-fn skills(seed: u64) -> Vec<Skill> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    vec![
-        Skill::random(&mut rng, 0),
-        Skill::random(&mut rng, 2),
-        Skill::random(&mut rng, 1),
-    ]
-}
-
-fn demos(skills: &[Skill], seed: u64) -> Vec<Trajectory> {
-    (0..2)
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed * 10 + i);
-            located_demonstration(&mut rng, skills, VARS, 150, 0.3, GAMMA, &format!("d{i}")).0
-        })
-        .collect()
-}
+mod support;
+use support::{VARS, demos, params, skills};
 
 fn build(trajectories: &[Trajectory]) -> (TreeBuilder, SkillsConfig) {
     let shape = EnvShape::infer(trajectories).unwrap();
