@@ -122,6 +122,14 @@ pub struct ChainingArgs {
     /// reading) or freeze it then (false, default).
     #[arg(long)]
     pub init_keep_learning: Option<bool>,
+    /// Initiation classifier, with `--init-keep-learning true`: older examples per class a
+    /// converged set is retrained over with each new batch (a uniform sample); 0: all of them.
+    #[arg(long)]
+    pub init_keep_reservoir: Option<usize>,
+    /// Initiation classifier, with `--init-keep-learning true`: a converged set's second failure
+    /// within δ_max of a start also drops the positives within δ_max of it (not in the seed).
+    #[arg(long)]
+    pub init_forget_failed: Option<bool>,
     /// Initiation classifier: class weights.
     #[arg(long, value_enum)]
     pub weighting: Option<WeightingArg>,
@@ -160,6 +168,8 @@ impl ChainingArgs {
         set(&mut c.initiation.max_distance, self.init_distance);
         set(&mut c.initiation.restrict_early, self.init_restrict_early);
         set(&mut c.initiation.keep_learning, self.init_keep_learning);
+        set(&mut c.initiation.keep_reservoir, self.init_keep_reservoir);
+        set(&mut c.initiation.forget_failed, self.init_forget_failed);
         set(
             &mut c.option.initial_value,
             self.initial_value.map(Into::into),

@@ -253,9 +253,16 @@ impl ChainingAgent {
 
     /// Labels an execution's states for its initiation classifier (seed §3.3.1): every state
     /// of a successful execution is positive, the start state of a failed one negative.
-    /// Converged sets are trained further only with `cfg.initiation.keep_learning`.
+    /// Converged sets are trained further only with `cfg.initiation.keep_learning`, over a
+    /// bounded sample of their older examples (`cfg.initiation.keep_reservoir`), and with
+    /// `forget_failed` a second failure near a start drops the δ_max positives around it.
     fn learn_initiation(&mut self, end: &OptionEnd) -> Result<(), ChainingError> {
         let keep_learning = self.cfg.initiation.keep_learning;
+        let reservoir = self.cfg.initiation.keep_reservoir;
+        let (forget, radius) = (
+            self.cfg.initiation.forget_failed,
+            self.cfg.initiation.max_distance,
+        );
         let Some(node) = self.tree.nodes.get_mut(end.slot) else {
             return Ok(());
         };
@@ -263,19 +270,31 @@ impl ChainingAgent {
         if end.succeeded() {
             node.successes += 1;
         }
-        match &mut node.stage {
-            Stage::Learning { fresh, .. } => *fresh = true,
-            Stage::Converged { .. } if keep_learning => {}
+        let converged = match &mut node.stage {
+            Stage::Learning { fresh, .. } => {
+                *fresh = true;
+                false
+            }
+            Stage::Converged { .. } if keep_learning => true,
             _ => return Ok(()),
-        }
+        };
         let classifier = self.inner.option_mut(end.slot)?.initiation_mut();
+        if converged {
+            // Given options arrive converged too, so the bound is set here, not at convergence.
+            classifier.bound_training((reservoir > 0).then_some(reservoir));
+        }
         if end.succeeded() {
             let examples: Vec<(Vec<f64>, bool)> =
                 end.states.iter().map(|s| (s.clone(), true)).collect();
             node.positives += examples.len();
             classifier.add_examples(&examples)?;
         } else {
-            classifier.add_example(end.start_state(), false)?;
+            let start = end.start_state();
+            let again = converged && forget && classifier.near_negative(start, radius);
+            classifier.add_example(start, false)?;
+            if again {
+                classifier.forget_positives_near(start, radius);
+            }
         }
         Ok(())
     }

@@ -132,10 +132,22 @@ pub struct InitiationConfig {
     pub restrict_early: bool,
     /// Keep training an initiation set with the examples of later executions once it has
     /// converged (true: the seed's reading — ch. 5 says CST's sets were "updated thereafter as
-    /// in Chapter 3"). Default false, frozen at convergence: retraining (k sweeps over all
-    /// examples per new one) made a 30-run experiment more than twice as costly, and no gain
-    /// was measured (see docs/results/pinball-chaining-first-diagnosis/).
+    /// in Chapter 3"). Default false, frozen at convergence (see the README for the
+    /// measurements).
     pub keep_learning: bool,
+    /// With `keep_learning`: once converged, each new batch (one execution's examples) is
+    /// trained by the k sweeps over the batch and a class-balanced uniform sample (reservoir)
+    /// of at most this many older examples per class, instead of over all of them; 0: all (the
+    /// seed's rule, whose cost grows with the thousands of positives a set collects). 500 by
+    /// default: ≈ 6 per feature per class, and at least as many as most sets hold when they
+    /// converge, so a set is first retrained on all of its data.
+    pub keep_reservoir: usize,
+    /// With `keep_learning`: once converged, an execution that fails from within δ_max of a
+    /// state the option has failed from before also removes the positives within δ_max of its
+    /// start from the δ_max restriction, so the start leaves the set (the logistic boundary
+    /// over 2nd-order features cannot cut out such small regions). Not in the seed; default
+    /// false.
+    pub forget_failed: bool,
     /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
     /// amplifies the majority class, against its stated aim "to balance positive and negative
     /// examples"; on the first Pinball instance it also learned worse (see the README).
@@ -153,6 +165,8 @@ impl Default for InitiationConfig {
             max_distance: 0.1,
             restrict_early: true,
             keep_learning: false,
+            keep_reservoir: 500,
+            forget_failed: false,
             weighting: Weighting::Balanced,
         }
     }

@@ -45,7 +45,7 @@ impl ChainInitiation {
     fn classes(&self) -> (bool, bool) {
         let data = self.inner.data();
         let pos = data.positives_count();
-        (pos == 0, pos > 0 && pos == data.len())
+        (pos == 0, pos > 0 && pos == data.seen())
     }
 
     fn near_known(&mut self, state: &[f64]) -> bool {
@@ -90,6 +90,18 @@ impl InitiationClassifier for ChainInitiation {
 
     fn to_msg(&self) -> Classifier {
         self.inner.to_msg()
+    }
+
+    fn bound_training(&mut self, per_class: Option<usize>) {
+        self.inner.bound_training(per_class);
+    }
+
+    fn near_negative(&mut self, state: &[f64], d: f64) -> bool {
+        self.inner.near_negative(state, d)
+    }
+
+    fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
+        self.inner.forget_positives_near(state, d)
     }
 
     fn set_max_distance(&mut self, d: Option<f64>) {

@@ -35,7 +35,7 @@ pub trait InitiationClassifier: Debug + Send {
     /// A bad state.
     fn score(&mut self, state: &[f64]) -> Result<f64, LearnError>;
 
-    /// Number of examples seen.
+    /// Number of examples added in all (held or not).
     fn examples(&self) -> usize;
 
     /// The current weights (empty before the first positive example).
@@ -43,6 +43,19 @@ pub trait InitiationClassifier: Debug + Send {
 
     /// The wire form (`ClassifierKind::Always` before the first positive example).
     fn to_msg(&self) -> Classifier;
+
+    /// From now on fits each new batch of examples over the batch and a class-balanced uniform
+    /// sample of at most `per_class` older examples of each class, holding only those rows
+    /// ([`LabelledSet::bound`](super::LabelledSet::bound)); the raw positives of the δ_max
+    /// restriction are all kept. `None` (the default): over all the examples (the seed's rule).
+    fn bound_training(&mut self, per_class: Option<usize>);
+
+    /// Whether `state` lies within Euclidean distance `d` (raw state) of a negative example.
+    fn near_negative(&mut self, state: &[f64], d: f64) -> bool;
+
+    /// Removes the positives within `d` of `state` from the δ_max restriction (they stay
+    /// training examples), so that `state` leaves a set restricted to `d`; returns how many.
+    fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize;
 
     /// Restricts the set to within this Euclidean distance (raw state) of a positive example
     /// (seed δ_max), or lifts the restriction.

@@ -5,7 +5,8 @@
 //! the positive examples.
 //!
 //! A sweep is one pass of stochastic gradient ascent on the weighted log-likelihood over every
-//! example in insertion order: p = σ(w·φ_i), w ← w + η c_i (y_i − p) φ_i, with c_i the weight of
+//! example held (all of them, or with [`InitiationClassifier::bound_training`] a class-balanced
+//! sample of the older ones followed by the new batch) in insertion order: p = σ(w·φ_i), w ← w + η c_i (y_i − p) φ_i, with c_i the weight of
 //! example i's class from the current class fractions. The set is {s : w·φ(s) ≥ 0}.
 
 use skillbus_bus::msg::{Classifier, ClassifierKind};
@@ -119,6 +120,7 @@ impl InitiationClassifier for LogisticClassifier {
     fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
         self.set.data.push(state, positive)?;
         self.sweep(self.cfg.sweeps_per_point);
+        self.set.data.settle();
         Ok(())
     }
 
@@ -134,6 +136,7 @@ impl InitiationClassifier for LogisticClassifier {
             }
         }
         self.sweep(self.cfg.sweeps_per_point);
+        self.set.data.settle();
         result
     }
 
@@ -146,7 +149,7 @@ impl InitiationClassifier for LogisticClassifier {
     }
 
     fn examples(&self) -> usize {
-        self.set.data.len()
+        self.set.data.seen()
     }
 
     fn weights(&self) -> &[f64] {
@@ -159,6 +162,18 @@ impl InitiationClassifier for LogisticClassifier {
             self.cfg.degree,
             self.cfg.max_distance,
         )
+    }
+
+    fn bound_training(&mut self, per_class: Option<usize>) {
+        self.set.data.bound(per_class);
+    }
+
+    fn near_negative(&mut self, state: &[f64], d: f64) -> bool {
+        self.set.data.near_negative(state, d)
+    }
+
+    fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
+        self.set.data.forget_positives_within(state, d)
     }
 
     fn set_max_distance(&mut self, d: Option<f64>) {

@@ -9,6 +9,7 @@ mod learner;
 mod linear;
 mod logistic;
 mod near;
+mod reservoir;
 mod svm;
 mod weighting;
 
@@ -17,8 +18,11 @@ pub use eval::{ClassifierError, accepts, score};
 pub use learner::{ConvergenceTest, InitiationClassifier, mean_abs_change};
 pub use logistic::{LogisticClassifier, LogisticConfig, sigmoid};
 pub use near::PointIndex;
+pub use reservoir::{Place, Reservoir};
 pub use svm::{SvmClassifier, SvmConfig};
 pub use weighting::ClassWeighting;
 
+#[cfg(test)]
+mod bounded_tests;
 #[cfg(test)]
 mod tests;

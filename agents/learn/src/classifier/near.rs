@@ -91,6 +91,25 @@ impl PointIndex {
         self.points.push(point);
     }
 
+    /// Removes the points within Euclidean distance `d` of `state` (inclusive); returns how many.
+    /// A linear scan; the grid is rebuilt on the next query.
+    pub fn remove_within(&mut self, state: &[f64], d: f64) -> usize {
+        let before = self.points.len();
+        let d2 = d * d;
+        self.points.retain(|p| {
+            p.iter()
+                .zip(state)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                > d2
+        });
+        let removed = before - self.points.len();
+        if removed > 0 {
+            self.grid = None;
+        }
+        removed
+    }
+
     /// Whether a point lies within Euclidean distance `d` of `state` (inclusive).
     pub fn any_within(&mut self, state: &[f64], d: f64) -> bool {
         if self.points.is_empty() || d.is_nan() || d < 0.0 {
@@ -165,6 +184,18 @@ mod tests {
             // Points added after the grid was built are found too.
             index.push(queries[0].clone());
             prop_assert!(index.any_within(&queries[0], d));
+            // Removing those within d of a query leaves none there and all the others.
+            let far = |p: &Vec<f64>, q: &[f64]| {
+                p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() > d * d
+            };
+            let kept = index.points().iter().filter(|p| far(p, &queries[0])).count();
+            let removed = index.remove_within(&queries[0], d);
+            prop_assert_eq!((index.len(), removed), (kept, points.len() + 1 - kept));
+            prop_assert!(!index.any_within(&queries[0], d));
+            for q in &queries {
+                let scan = index.points().iter().any(|p| !far(p, q));
+                prop_assert_eq!(index.any_within(q, d), scan);
+            }
         }
     }
 

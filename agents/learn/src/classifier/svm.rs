@@ -11,7 +11,7 @@
 //! term is a dense N×N kernel matrix; with d = 81 and N up to thousands the primal is the
 //! smaller problem. The bias b is unregularised; the exported weights fold it into the
 //! constant feature's weight (feature 0 is the constant 1), so w·φ(s) ≥ 0 is the decision.
-//! Retraining re-solves from scratch on all data.
+//! Retraining re-solves from scratch on the examples held.
 
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
@@ -79,7 +79,7 @@ impl SvmClassifier {
         &self.set.data
     }
 
-    /// Solves the QP on all data.
+    /// Solves the QP on the examples held (all of them unless bounded).
     ///
     /// # Errors
     /// The solver did not reach a (possibly reduced-accuracy) solution.
@@ -170,18 +170,19 @@ impl InitiationClassifier for SvmClassifier {
     /// Adds the point and re-solves the QP.
     fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
         self.set.data.push(state, positive)?;
-        self.fit()
+        let fitted = self.fit();
+        self.set.data.settle();
+        fitted
     }
 
     /// Adds every point and re-solves once (the same result as adding them one by one).
     fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError> {
-        for (s, y) in examples {
-            if let Err(e) = self.set.data.push(s, *y) {
-                self.fit()?;
-                return Err(e);
-            }
-        }
-        self.fit()
+        let pushed = examples
+            .iter()
+            .try_for_each(|(s, y)| self.set.data.push(s, *y));
+        let fitted = self.fit();
+        self.set.data.settle();
+        fitted.and(pushed)
     }
 
     fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
@@ -193,7 +194,7 @@ impl InitiationClassifier for SvmClassifier {
     }
 
     fn examples(&self) -> usize {
-        self.set.data.len()
+        self.set.data.seen()
     }
 
     fn weights(&self) -> &[f64] {
@@ -203,6 +204,18 @@ impl InitiationClassifier for SvmClassifier {
     fn to_msg(&self) -> Classifier {
         self.set
             .to_msg(ClassifierKind::Svm, self.cfg.degree, self.cfg.max_distance)
+    }
+
+    fn bound_training(&mut self, per_class: Option<usize>) {
+        self.set.data.bound(per_class);
+    }
+
+    fn near_negative(&mut self, state: &[f64], d: f64) -> bool {
+        self.set.data.near_negative(state, d)
+    }
+
+    fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
+        self.set.data.forget_positives_within(state, d)
     }
 
     fn set_max_distance(&mut self, d: Option<f64>) {
