@@ -445,7 +445,14 @@ impl ChainingAgent {
                     episodes_left,
                     best_q,
                 } => {
-                    let left = episodes_left.saturating_sub(1);
+                    // g whole episodes after the one it was created in (seed §3.3.1: "a
+                    // gestation period g = 10 episodes"): a goal option is created on the last
+                    // step of an episode, which gives it nothing to learn from.
+                    let left = if self.tree.nodes[n].created == self.episode {
+                        episodes_left
+                    } else {
+                        episodes_left.saturating_sub(1)
+                    };
                     if left > 0 || !self.cfg.tree.discover {
                         self.tree.nodes[n].stage = Stage::Gestating {
                             episodes_left: left,

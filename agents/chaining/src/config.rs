@@ -90,7 +90,8 @@ impl Default for OptionConfig {
 pub struct TreeConfig {
     /// b_max, options per target event (3); `None` is unbounded.
     pub max_branching: Option<u32>,
-    /// g, episodes of off-policy learning before an option can be executed (10).
+    /// g, episodes of off-policy learning before an option can be executed (10): whole
+    /// episodes after the one it was created in.
     pub gestation: u32,
     /// s_max, steps before an execution counts as failed (250).
     pub max_skill_steps: u32,

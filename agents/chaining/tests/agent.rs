@@ -56,9 +56,10 @@ fn an_option_is_created_at_the_first_goal_gestates_and_is_admitted() {
         }
         if let Some(c) = created_at {
             let root = &agent.tree().nodes[0];
-            let admitted = e >= c + u64::from(cfg.tree.gestation) - 1;
+            // g whole episodes after the creation episode.
+            let admitted = e >= c + u64::from(cfg.tree.gestation);
             assert_eq!(!root.gestating(), admitted, "episode {e}, created {c}");
-            if e == c + u64::from(cfg.tree.gestation) - 1 {
+            if e == c + u64::from(cfg.tree.gestation) {
                 assert!(r.changes.admitted.contains(&0));
                 let q0 = root.initial_value.unwrap();
                 // Admitted with Q(s, o) = the value it was given, everywhere.

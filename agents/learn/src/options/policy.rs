@@ -305,6 +305,32 @@ mod tests {
     }
 
     #[test]
+    fn per_feature_rates_are_alpha_over_the_coefficient_norm() {
+        // Order 2 over one variable: c = 0, 1, 2, so α_i = α, α, α/2 (Konidaris & Osentoski
+        // 2008, as the task learner). At x = 0 every φ_i = 1: one terminal update with r = 8
+        // from zero weights gives w_i = α_i · 8.
+        let abs = Abstraction {
+            name: "x".into(),
+            features: vec![StateFeature::Var(0)],
+            bounds: vec![(0.0, 1.0)],
+            actions: None,
+            fourier: FourierSpec {
+                order: 2,
+                kind: FourierKind::Full,
+            },
+        };
+        let map = AbstractionMap::new(&abs, 1, 1).unwrap();
+        let cfg = OptionPolicyConfig {
+            alpha: 0.25,
+            gamma: 1.0,
+            epsilon: 0.0,
+        };
+        let mut p = OptionPolicy::new(map, cfg, 1).unwrap();
+        assert!(p.learn(&[0.0], 0, 8.0, &[0.0], true).unwrap());
+        assert_eq!(p.q().weights(0), &[2.0, 2.0, 1.0]);
+    }
+
+    #[test]
     fn q_learning_update_by_hand() {
         let mut p = policy();
         // φ(x) = (1, cos πx); at x = 0: (1, 1); at x = 0.5: (1, 0). α_i = (0.5, 0.5).

@@ -1,0 +1,144 @@
+//! Diagnostic of where a skill chain stops growing: runs chaining run RUN of `skillbus experiment
+//! pinball-chaining` (table `simple`, Java rules, base seed 1, Table 3.1 defaults, b_max from the
+//! command line) and prints, every EVERY episodes and whenever the tree changes, for each admitted
+//! option how many task decisions were taken inside its initiation set, how often it was chosen
+//! there, and the mean of Q(s, o) − max_a Q(s, a) over those decisions; and how close the ball
+//! came to the states it left for the goal while the goal option gestated (4-D distance, and the
+//! velocity distance where the position is within 0.05) — the goal option's set before its
+//! first success. Ends with the tree.
+//!
+//! `cargo run --release -p skillbus-chaining --example chain_stall -- [RUN] [EPISODES]
+//! [MAX_BRANCHING] [EVERY]` (defaults 0, 250, 1, 25).
+
+use skillbus_bus::Env;
+use skillbus_bus::msg::Action;
+use skillbus_chaining::{ChainingAgent, ChainingConfig, Stage};
+use skillbus_learn::harness::run_seed;
+use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+
+fn arg(i: usize, default: u64) -> u64 {
+    std::env::args()
+        .nth(i)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(default)
+}
+
+fn dist(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y) * (x - y))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// Per admitted option: decisions inside its set, times chosen, Σ (Q(s, o) − best primitive).
+#[derive(Default, Clone)]
+struct Use {
+    inside: u64,
+    chosen: u64,
+    gap: f64,
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let run = arg(1, 0);
+    let episodes = arg(2, 250);
+    let b = arg(3, 1);
+    let every = arg(4, 25).max(1);
+    let mut cfg = ChainingConfig::pinball();
+    cfg.tree.max_branching = (b > 0).then_some(b as u32);
+    let seed = run_seed(1, run);
+    let mut env = Pinball::new(
+        PinballConfig::resolve("simple")?,
+        PinballOptions {
+            rules: Rules::Java,
+            seed,
+            max_steps: None,
+        },
+    );
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
+    let primitives = agent.options().primitives();
+    // States the ball left for the goal while the goal option gestated.
+    let mut before_goal: Vec<Vec<f64>> = Vec::new();
+    for e in 0..episodes {
+        let goal_gestating = agent.tree().nodes.first().is_none_or(|n| n.gestating());
+        let (mut near, mut near_v) = (f64::INFINITY, f64::INFINITY);
+        let mut uses = vec![Use::default(); agent.tree().nodes.len()];
+        let obs = env.reset(None)?;
+        let (mut a, mut o) = agent.begin(&obs.state)?;
+        let mut state = obs.state;
+        let mut running: Option<usize> = None;
+        let (mut ret, mut steps) = (0.0, 0u64);
+        loop {
+            // A task decision: no option was running, or a new one starts (an option chosen
+            // again right after it ended is not seen).
+            if running.is_none() || o != running {
+                let q = agent.task_values(&state)?;
+                let best = q[..primitives].iter().copied().fold(f64::MIN, f64::max);
+                let now = agent.options().initiation_now().to_vec();
+                for (i, u) in uses.iter_mut().enumerate() {
+                    if let (Some(true), Some(k)) = (now.get(i), agent.options().action_of(i)?) {
+                        u.inside += 1;
+                        u.gap += q[k] - best;
+                        u.chosen += u64::from(o == Some(i));
+                    }
+                }
+            }
+            running = o;
+            let tr = env.step(&Action::Discrete(a))?;
+            ret += tr.reward;
+            steps += 1;
+            if goal_gestating && tr.terminal {
+                before_goal.push(state.clone());
+            }
+            if !goal_gestating {
+                for g in &before_goal {
+                    near = near.min(dist(g, &state));
+                    if dist(&g[..2], &state[..2]) < 0.05 {
+                        near_v = near_v.min(dist(&g[2..], &state[2..]));
+                    }
+                }
+            }
+            let cut = !tr.terminal && (tr.truncated || steps >= cfg.task.max_steps);
+            let next = agent.observe(tr.reward, &tr.next_state, tr.terminal)?;
+            state = tr.next_state;
+            match next {
+                Some((na, no)) if !cut => (a, o) = (na, no),
+                _ => break,
+            }
+        }
+        let (changes, _) = agent.end_episode()?;
+        if e % every == every - 1 || !changes.is_empty() {
+            let mut line = format!(
+                "episode {e}: return {ret:.0}, steps {steps}, nearest pre-goal state {near:.3} \
+                 (velocity {near_v:.3}), {changes:?}"
+            );
+            for (i, u) in uses.iter().enumerate().filter(|(_, u)| u.inside > 0) {
+                line.push_str(&format!(
+                    " | o{i} inside {} chosen {} gap {:.0}",
+                    u.inside,
+                    u.chosen,
+                    u.gap / u.inside as f64
+                ));
+            }
+            println!("{line}");
+        }
+    }
+    for (i, n) in agent.tree().nodes.iter().enumerate() {
+        let stage = match n.stage {
+            Stage::Gestating { .. } => "gestating".to_owned(),
+            Stage::Learning { test, .. } => format!("learning ({test:?})"),
+            Stage::Converged { episode } => format!("converged at {episode}"),
+        };
+        println!(
+            "o{i}: parent {:?}, created {}, {stage}, Q0 {:.0}, executions {}, successes {}, \
+             positives {}",
+            n.parent,
+            n.created,
+            n.initial_value.unwrap_or(f64::NAN),
+            n.executions,
+            n.successes,
+            n.positives
+        );
+    }
+    Ok(())
+}
