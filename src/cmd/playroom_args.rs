@@ -4,7 +4,9 @@
 use clap::{Args, ValueEnum};
 use skillbus_abstraction::DecisionRule;
 use skillbus_learn::td::TraceKind;
-use skillbus_playroom::{OptionActions, OptionKind, PlayroomConfig, TaskFeatures};
+use skillbus_playroom::{
+    DEFAULT_PER_EPISODE, OptionActions, OptionKind, PlayroomConfig, TaskFeatures,
+};
 
 /// How options learn (seed Fig. 4.9).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -119,6 +121,15 @@ pub struct PlayroomArgs {
     /// Posterior another abstraction needs to replace the committed one (seed: 0.95).
     #[arg(long, default_value_t = 0.95)]
     pub switch_confidence: f64,
+    /// Sample trajectories an option sends to its selection per task episode, the first
+    /// ones (0: every one, the seed's literal reading). The seed is silent; every trajectory
+    /// of an episode shares its layout, see `SelectionSettings::per_episode`.
+    #[arg(long, default_value_t = DEFAULT_PER_EPISODE)]
+    pub select_per_episode: u64,
+    /// On a switch back to an abstraction learned in before, resume the policy learned there
+    /// instead of starting a new one from the selection's fit (the seed is silent).
+    #[arg(long)]
+    pub switch_resume: bool,
 }
 
 impl PlayroomArgs {
@@ -134,6 +145,8 @@ impl PlayroomArgs {
             TaskFeaturesArg::Blocks => TaskFeatures::Blocks,
         };
         c.selection.after_episodes = self.select_after;
+        c.selection.per_episode = (self.select_per_episode > 0).then_some(self.select_per_episode);
+        c.selection.resume = self.switch_resume;
         c.selection.rule = DecisionRule {
             min_episodes: self.select_min_trajectories,
             commit_confidence: self.commit_confidence,

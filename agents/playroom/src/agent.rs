@@ -11,9 +11,10 @@
 //!   actions (the library's τ, and the seed's random sample policy, draws from all 13).
 //! * The task level gets one SMDP update per option execution (γ = 1: the summed reward over
 //!   its duration, seed eq. 2.14) and one per primitive action.
-//! * [`OptionKind::Selection`]: after every execution, the option's trajectory goes to its
-//!   session, and the commitment rule ([`crate::skill::Skill::end_execution`]) may move the
-//!   option to the chosen abstraction.
+//! * [`OptionKind::Selection`]: after every execution that reached its target, the option's
+//!   trajectory goes to its session (at most `selection.per_episode` per task episode), and
+//!   the commitment rule ([`crate::skill::Skill::end_execution`]) may move the option to the
+//!   chosen abstraction.
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;

@@ -80,6 +80,9 @@ pub struct OptionLearning {
     pub max_steps: u32,
 }
 
+/// Default of [`SelectionSettings::per_episode`].
+pub const DEFAULT_PER_EPISODE: u64 = 20;
+
 /// Abstraction selection inside the agent (seed §4.2.2).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SelectionSettings {
@@ -96,6 +99,25 @@ pub struct SelectionSettings {
     /// the target; with them in, the null abstraction (whose light/music gates change with
     /// time when an execution toggles a switch) won with confidence 1.0 for every option.
     pub reached_only: bool,
+    /// At most this many sample trajectories per option and task episode go to the option's
+    /// session (the first ones that qualify; `None`: every one). The seed is silent. Every
+    /// execution of one episode runs in the same random layout, and it is new layouts that
+    /// tell the correct pair from the pairs sharing its effector or object (seed Fig. 4.4);
+    /// hundreds of near-target trajectories from one layout counted as independent samples
+    /// make the BIC posterior over-confident, and its Kish sample count n then grows by
+    /// thousands per episode once the option has learned. The pair abstractions fit the
+    /// option's value function less well than the 241-term null abstraction (ln e higher by
+    /// 0.2–0.36 on the agents' trajectories), so the null's likelihood gain, ∝ n, overtakes
+    /// its penalty, ∝ ln n, near n ≈ 10⁴: with every trajectory counted the agents switched
+    /// to `null` and back about once per 100 trajectories from episode 6 on
+    /// (docs/results/playroom-kish/). With a cap, evidence grows with the layouts seen
+    /// (docs/results/playroom-per-episode/).
+    pub per_episode: Option<u64>,
+    /// A switch back to a library abstraction the option learned in before resumes the
+    /// policy it learned there, instead of a new one from the selection's fit (the seed is
+    /// silent; it describes a switch as starting from the fit). Off by default: in 10 Fig. 4.9
+    /// runs the two runs with switches back did worse with it (docs/results/playroom-per-episode/).
+    pub resume: bool,
 }
 
 impl Default for SelectionSettings {
@@ -108,6 +130,8 @@ impl Default for SelectionSettings {
             rule: DecisionRule::default(),
             after_episodes: 5,
             reached_only: true,
+            per_episode: Some(DEFAULT_PER_EPISODE),
+            resume: false,
         }
     }
 }
@@ -179,6 +203,13 @@ impl PlayroomConfig {
                 reason: "an episode runs at least one step",
             });
         }
+        if self.selection.per_episode == Some(0) {
+            return Err(PlayroomError::Parameter {
+                name: "selection.per_episode",
+                value: 0.0,
+                reason: "a cap of 0 trajectories would never select (use None for no cap)",
+            });
+        }
         if !self.option_initial_value.is_finite() {
             return Err(PlayroomError::Parameter {
                 name: "option_initial_value",
@@ -215,6 +246,7 @@ mod tests {
         assert_eq!(c.task_features, TaskFeatures::Blocks);
         assert_eq!(c.selection.selector.selection_order, Some(2));
         assert_eq!(c.selection.rule.min_episodes, 5);
+        assert_eq!(c.selection.per_episode, Some(DEFAULT_PER_EPISODE));
         assert!(c.validate().is_ok());
         let mut bad = c;
         bad.option.max_steps = 0;

@@ -25,7 +25,9 @@ pub mod skill;
 pub mod task_basis;
 
 pub use agent::{EpisodeChanges, PlayroomAgent};
-pub use config::{OptionActions, OptionLearning, PlayroomConfig, Sarsa, SelectionSettings};
+pub use config::{
+    DEFAULT_PER_EPISODE, OptionActions, OptionLearning, PlayroomConfig, Sarsa, SelectionSettings,
+};
 pub use episode::EpisodeReport;
 pub use error::PlayroomError;
 pub use kind::OptionKind;

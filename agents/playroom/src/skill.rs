@@ -2,7 +2,8 @@
 //! the effector is not already over the object, ends when it is (success) or after a step cap
 //! (failure), and learns its policy per its [`OptionKind`]. With abstraction selection, each
 //! execution is recorded as a trajectory (full states, option reward −1 per step) for the
-//! option's selection session, and the commitment rule may switch the option's abstraction.
+//! option's selection session (the first `selection.per_episode` of each task episode), and
+//! the commitment rule may switch the option's abstraction.
 
 use skillbus_abstraction::{Commitment, Decision, SelectionSession};
 use skillbus_bus::msg::{Abstraction, Action, Trajectory};
@@ -27,6 +28,9 @@ pub struct Switch {
     pub trajectories: u64,
     /// Task episode (from 0) in which it happened.
     pub episode: u64,
+    /// The option went back to the policy it had learned in `to` before
+    /// ([`crate::SelectionSettings::resume`]) rather than starting one from the fit.
+    pub resumed: bool,
 }
 
 /// The selection side of an option.
@@ -35,6 +39,10 @@ struct Selecting {
     commitment: Commitment,
     /// The execution being recorded.
     recording: Option<Trajectory>,
+    /// Task episode of the last sample trajectory sent, and how many were sent in it.
+    sent: (u64, u64),
+    /// Policies of library abstractions switched away from, to resume on a switch back.
+    shelf: Vec<SkillPolicy>,
 }
 
 impl std::fmt::Debug for Selecting {
@@ -79,6 +87,8 @@ impl Skill {
                 session,
                 commitment: Commitment::new(cfg.selection.rule)?,
                 recording: None,
+                sent: (0, 0),
+                shelf: Vec::new(),
             }),
             None => None,
         };
@@ -210,9 +220,12 @@ impl Skill {
     }
 
     /// After an execution ended (reached or cut): sends its trajectory to the selection
-    /// session (only if it reached the target, unless `cfg.selection.reached_only` is off) and, from task episode `cfg.selection.after_episodes` on, applies the
-    /// commitment rule; on a commitment or switch the option continues in the chosen
-    /// abstraction of `library` with the selection's fit as its initial Q (seed §4.2.2).
+    /// session (only if it reached the target, unless `cfg.selection.reached_only` is off,
+    /// and only the first `cfg.selection.per_episode` such trajectories of each task episode)
+    /// and, from task episode `cfg.selection.after_episodes` on, applies the commitment rule
+    /// to the new ranking; on a commitment or switch the option continues in the chosen
+    /// abstraction of `library` with the selection's fit as its initial Q (seed §4.2.2), or,
+    /// with `cfg.selection.resume`, with the policy it learned there before if it was there.
     /// Returns the switch, if one happened. A no-op for options without selection.
     ///
     /// # Errors
@@ -233,6 +246,13 @@ impl Skill {
         if t.rewards.is_empty() || (cfg.selection.reached_only && !t.terminal) {
             return Ok(None);
         }
+        if s.sent.0 != episodes_done {
+            s.sent = (episodes_done, 0);
+        }
+        if cfg.selection.per_episode.is_some_and(|cap| s.sent.1 >= cap) {
+            return Ok(None);
+        }
+        s.sent.1 += 1;
         let selection = s.session.add(&t)?;
         if episodes_done < cfg.selection.after_episodes {
             return Ok(None);
@@ -247,18 +267,30 @@ impl Skill {
             .ok_or_else(|| PlayroomError::MissingAbstraction {
                 name: selection.name().to_owned(),
             })?;
-        let td = cfg
-            .option
-            .sarsa
-            .with_alpha(option_alpha(abstraction, cfg))
-            .td();
-        let policy = SkillPolicy::learned(
-            abstraction,
-            &cfg.option.actions.of(self.target),
-            td,
-            Some(&selection.initial),
-            seed,
-        )?;
+        let shelved = s
+            .shelf
+            .iter()
+            .position(|p| p.abstraction() == abstraction.name)
+            .filter(|_| cfg.selection.resume)
+            .map(|i| s.shelf.swap_remove(i));
+        let resumed = shelved.is_some();
+        let policy = match shelved {
+            Some(p) => p,
+            None => {
+                let td = cfg
+                    .option
+                    .sarsa
+                    .with_alpha(option_alpha(abstraction, cfg))
+                    .td();
+                SkillPolicy::learned(
+                    abstraction,
+                    &cfg.option.actions.of(self.target),
+                    td,
+                    Some(&selection.initial),
+                    seed,
+                )?
+            }
+        };
         let switch = Switch {
             option: self.target.name(),
             from: self.policy.abstraction().to_owned(),
@@ -266,8 +298,12 @@ impl Skill {
             confidence: selection.confidence,
             trajectories: selection.ranking.trajectories,
             episode: episodes_done,
+            resumed,
         };
-        self.policy = policy;
+        let old = std::mem::replace(&mut self.policy, policy);
+        if cfg.selection.resume && library.iter().any(|a| a.name == old.abstraction()) {
+            s.shelf.push(old);
+        }
         self.switches.push(switch.clone());
         Ok(Some(switch))
     }

@@ -236,6 +236,132 @@ fn selection_commits_only_from_episode_five_at_95_percent_with_the_upgraded_fit(
 }
 
 #[test]
+fn selection_options_send_at_most_per_episode_trajectories_of_each_episode() {
+    // Optimal executions from fresh layouts, 5 per episode over 5 episodes (before the rule
+    // is consulted): with a cap of 3 the session gets the first 3 of each episode, without a
+    // cap all 5.
+    let target = OptionTarget::all()[11];
+    let library = abstraction_library();
+    for (cap, per) in [(Some(3), 3), (None, 5)] {
+        let mut cfg = PlayroomConfig::default();
+        cfg.selection.per_episode = cap;
+        let seen: Arc<Mutex<Vec<(String, Selection)>>> = Arc::default();
+        let selector =
+            Selector::new(&library, STATE_DIM, NUM_ACTIONS, cfg.selection.selector).unwrap();
+        let session = Recorder {
+            inner: LocalSession::new(selector),
+            seen: seen.clone(),
+            target: target.name(),
+        };
+        let mut skill = Skill::new(
+            target,
+            OptionKind::Selection,
+            SkillPolicy::Optimal(target),
+            Some(Box::new(session)),
+            &cfg,
+            0,
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for episode in 0..5 {
+            for _ in 0..5 {
+                execute(&mut skill, &mut rng);
+                assert_eq!(
+                    skill.end_execution(episode, &library, &cfg, 1).unwrap(),
+                    None
+                );
+            }
+            let all = seen.lock().unwrap();
+            assert_eq!(all.len() as u64, per * (episode + 1), "{cap:?}");
+            assert_eq!(
+                all.last().unwrap().1.ranking.trajectories,
+                per * (episode + 1)
+            );
+        }
+        assert_eq!(skill.successes(), 25);
+    }
+    let mut bad = PlayroomConfig::default();
+    bad.selection.per_episode = Some(0);
+    assert!(bad.validate().is_err());
+}
+
+/// One execution of `skill` whose moves follow the shortest path of `mover` (not the skill's
+/// own choices), from a fresh layout, cut when `mover` reaches its target.
+fn execute_toward(skill: &mut Skill, mover: OptionTarget, rng: &mut ChaCha8Rng) {
+    let mut room = start_room(rng, mover);
+    skill.begin(&room.to_state()).unwrap();
+    while let Some(a) = mover.toward(&room) {
+        apply(&mut room, a);
+        let state = room.to_state();
+        if mover.reached(&state) {
+            skill.cut(&state).unwrap();
+            return;
+        }
+        if skill.step(&state).unwrap().is_none() {
+            return;
+        }
+    }
+}
+
+#[test]
+fn a_switch_back_resumes_the_policy_learned_there() {
+    // A two-pair library: trajectories along x's shortest paths commit to x, then y's paths
+    // win y, then x's paths again win x back. Known answer: resuming, the option continues
+    // with the very policy it left x with; restarting, with a new one from the fit.
+    let all = OptionTarget::all();
+    let x = all[0];
+    let y = *all
+        .iter()
+        .find(|t| t.effector != x.effector && t.object != x.object)
+        .unwrap();
+    let library: Vec<_> = abstraction_library()
+        .into_iter()
+        .filter(|a| a.name == x.name() || a.name == y.name())
+        .collect();
+    assert_eq!(library.len(), 2);
+    for resume in [true, false] {
+        let mut cfg = PlayroomConfig::default();
+        cfg.selection.reached_only = false;
+        cfg.selection.per_episode = None;
+        cfg.selection.resume = resume;
+        let selector =
+            Selector::new(&library, STATE_DIM, NUM_ACTIONS, cfg.selection.selector).unwrap();
+        let mut skill = Skill::new(
+            x,
+            OptionKind::Selection,
+            SkillPolicy::Optimal(x),
+            Some(Box::new(LocalSession::new(selector))),
+            &cfg,
+            0,
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        // Runs executions along `mover`'s paths until the option switches; returns the
+        // switch and the option's policy just before it.
+        let mut until_switch = |skill: &mut Skill, mover: OptionTarget| {
+            for _ in 0..400 {
+                execute_toward(skill, mover, &mut rng);
+                let before = skill.policy().agent().map(|a| a.to_policy());
+                if let Some(sw) = skill.end_execution(5, &library, &cfg, 1).unwrap() {
+                    return (sw, before);
+                }
+            }
+            panic!("no switch along {}'s paths", mover.name());
+        };
+        let (commit, _) = until_switch(&mut skill, x);
+        assert_eq!((commit.to.clone(), commit.resumed), (x.name(), false));
+        let (away, left_x) = until_switch(&mut skill, y);
+        assert_eq!((away.from.clone(), away.to.clone()), (x.name(), y.name()));
+        assert!(!away.resumed);
+        let (back, _) = until_switch(&mut skill, x);
+        assert_eq!((back.from.clone(), back.to.clone()), (y.name(), x.name()));
+        assert_eq!(back.resumed, resume);
+        let now = skill.policy().agent().unwrap().to_policy();
+        assert_eq!(now == left_x.unwrap(), resume, "resume = {resume}");
+    }
+}
+
+#[test]
 fn selection_agents_send_reached_executions_to_their_sessions() {
     let mut e = env(21);
     let cfg = config(4000);
@@ -260,7 +386,8 @@ fn selection_agents_send_reached_executions_to_their_sessions() {
     for s in agent.skills() {
         assert_eq!(s.abstraction(), "differences");
         let sent = all.iter().filter(|(n, _)| *n == s.name()).count() as u64;
-        assert_eq!(sent, s.successes(), "{}", s.name());
+        let cap = cfg.selection.per_episode.unwrap_or(u64::MAX);
+        assert_eq!(sent, s.successes().min(cap), "{}", s.name());
     }
     assert!(!all.is_empty());
     assert!(PlayroomAgent::new(e.spec(), OptionKind::Selection, cfg, 8, None).is_err());

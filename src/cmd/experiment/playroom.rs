@@ -108,18 +108,20 @@ pub fn playroom(a: PlayroomExperimentArgs) -> Result<()> {
 
 /// Every commitment and switch, and how many ended in the correct pair abstraction.
 fn write_switches(all: &[(usize, Switch)], dir: &std::path::Path) -> Result<std::path::PathBuf> {
-    let mut out = String::from("run,episode,option,from,to,correct,confidence,trajectories\n");
+    let mut out =
+        String::from("run,episode,option,from,to,correct,confidence,trajectories,resumed\n");
     for (run, s) in all {
         let _ = writeln!(
             out,
-            "{run},{},{},{},{},{},{},{}",
+            "{run},{},{},{},{},{},{},{},{}",
             s.episode,
             s.option,
             s.from,
             s.to,
             s.to == s.option,
             s.confidence,
-            s.trajectories
+            s.trajectories,
+            s.resumed
         );
     }
     let firsts: Vec<&Switch> = all
