@@ -130,6 +130,10 @@ pub struct ChainingArgs {
     /// within δ_max of a start also drops the positives within δ_max of it (not in the seed).
     #[arg(long)]
     pub init_forget_failed: Option<bool>,
+    /// Initiation set before its first success: the last N states up to every gestation
+    /// trigger of its target (1: the triggering state alone).
+    #[arg(long)]
+    pub init_trigger_window: Option<u32>,
     /// Initiation classifier: class weights.
     #[arg(long, value_enum)]
     pub weighting: Option<WeightingArg>,
@@ -170,6 +174,7 @@ impl ChainingArgs {
         set(&mut c.initiation.keep_learning, self.init_keep_learning);
         set(&mut c.initiation.keep_reservoir, self.init_keep_reservoir);
         set(&mut c.initiation.forget_failed, self.init_forget_failed);
+        set(&mut c.initiation.trigger_window, self.init_trigger_window);
         set(
             &mut c.option.initial_value,
             self.initial_value.map(Into::into),

@@ -4,6 +4,8 @@
 //! its initiation set from its executions, and — once that has converged — puts the set on the
 //! target-event list, so that chains and trees of options grow back from the goal.
 
+use std::collections::VecDeque;
+
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_bus::msg::{Abstraction, ActionSpace, EnvSpec};
@@ -71,6 +73,8 @@ pub struct ChainingAgent {
     running: Option<usize>,
     /// Executions started this episode, per node.
     used: Vec<u32>,
+    /// The episode's last `trigger_window` states (kept only when it exceeds 1).
+    recent: VecDeque<Vec<f64>>,
     changes: TreeChanges,
 }
 
@@ -103,6 +107,7 @@ impl ChainingAgent {
             action: 0,
             running: None,
             used: Vec::new(),
+            recent: VecDeque::new(),
             changes: TreeChanges::default(),
             cfg,
         })
@@ -198,6 +203,7 @@ impl ChainingAgent {
     pub fn begin(&mut self, state: &[f64]) -> Result<(u32, Option<usize>), ChainingError> {
         let d = self.inner.begin(state)?;
         self.running = None;
+        self.recent.clear();
         self.take_decision(d.action, d.choice, true, state);
         Ok((d.action, self.running))
     }
@@ -233,6 +239,13 @@ impl ChainingAgent {
         let s = std::mem::take(&mut self.state);
         let a = self.action;
         let running = self.running;
+        let window = self.cfg.initiation.trigger_window as usize;
+        if window > 1 {
+            if self.recent.len() >= window {
+                self.recent.pop_front();
+            }
+            self.recent.push_back(s.clone());
+        }
         let obs = self.inner.observe(reward, next_state, terminal)?;
         let ended = obs.ended.is_some();
         if let Some(end) = obs.ended {
@@ -334,7 +347,11 @@ impl ChainingAgent {
                 let node = &mut self.tree.nodes[n];
                 if let Stage::Gestating { best_q, .. } = &mut node.stage {
                     *best_q = best_q.max(q);
-                    node.triggers.push(s.to_vec());
+                    if self.recent.is_empty() {
+                        node.triggers.push(s.to_vec());
+                    } else {
+                        node.triggers.extend(self.recent.iter().cloned());
+                    }
                 }
             }
             if create {
@@ -434,7 +451,11 @@ impl ChainingAgent {
                 best_q: q,
             },
             created: self.episode,
-            triggers: vec![s.to_vec()],
+            triggers: if self.recent.is_empty() {
+                vec![s.to_vec()]
+            } else {
+                self.recent.iter().cloned().collect()
+            },
             initial_value: None,
             executions: 0,
             successes: 0,

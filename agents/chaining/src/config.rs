@@ -149,6 +149,12 @@ pub struct InitiationConfig {
     /// over 2nd-order features cannot cut out such small regions). Not in the seed; default
     /// false.
     pub forget_failed: bool,
+    /// States an option's set starts from before its first success: for every transition that
+    /// triggered its target while it gestated, the last this-many states of the episode up to
+    /// it (1: the triggering state alone, the default). Those states reached the target within
+    /// that many steps, and the gestating policy learned off-policy along them; the seed
+    /// starts the set "true everywhere" instead (see [`crate::initiation`]).
+    pub trigger_window: u32,
     /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
     /// amplifies the majority class, against its stated aim "to balance positive and negative
     /// examples"; on the first Pinball instance it also learned worse (see the README).
@@ -168,6 +174,7 @@ impl Default for InitiationConfig {
             keep_learning: false,
             keep_reservoir: 500,
             forget_failed: false,
+            trigger_window: 1,
             weighting: Weighting::Balanced,
         }
     }

@@ -243,3 +243,40 @@ fn the_goal_option_starts_at_the_goal_reward_with_backups() {
     let q = q0(InitialValue::Q);
     assert!(q < 5_000.0, "Q(s, a) of the triggering transitions: {q}");
 }
+
+#[test]
+fn a_trigger_window_seeds_the_set_with_the_states_before_each_trigger() {
+    // The same seeds behave identically until the first goal, so both agents create the goal
+    // option in the same episode, from the same trajectory.
+    let window = 40;
+    let gestating = |w: u32| {
+        let mut env = table("simple", 3);
+        let mut cfg = config();
+        cfg.initiation.trigger_window = w;
+        let mut agent = ChainingAgent::new(env.spec(), cfg, 3).unwrap();
+        for _ in 0..40 {
+            agent.episode(&mut env, None, false).unwrap();
+            if !agent.tree().nodes.is_empty() {
+                break;
+            }
+        }
+        let root = agent
+            .tree()
+            .nodes
+            .first()
+            .expect("a goal option within 40 episodes");
+        assert!(root.gestating());
+        root.triggers.clone()
+    };
+    let one = gestating(1);
+    let many = gestating(window);
+    assert_eq!(one.len(), 1, "the creating trigger alone");
+    assert_eq!(
+        many.len(),
+        window as usize,
+        "the last {window} states of the episode"
+    );
+    // The window ends with the triggering state itself, and its states are distinct steps.
+    assert_eq!(many.last(), one.last());
+    assert!(many.windows(2).all(|p| p[0] != p[1]));
+}
