@@ -119,7 +119,7 @@ pub struct ChainingArgs {
     #[arg(long, value_enum)]
     pub initial_value: Option<InitialValueArg>,
     /// Initiation classifier: keep training a set after it has converged (true, the seed's
-    /// reading) or freeze it then (false, default).
+    /// reading, default) or freeze it then (false).
     #[arg(long)]
     pub init_keep_learning: Option<bool>,
     /// Initiation classifier, with `--init-keep-learning true`: older examples per class a
@@ -127,7 +127,8 @@ pub struct ChainingArgs {
     #[arg(long)]
     pub init_keep_reservoir: Option<usize>,
     /// Initiation classifier, with `--init-keep-learning true`: a converged set's second failure
-    /// within δ_max of a start also drops the positives within δ_max of it (not in the seed).
+    /// within δ_max of a start also drops the positives within δ_max of it (not in the seed;
+    /// default true).
     #[arg(long)]
     pub init_forget_failed: Option<bool>,
     /// Initiation set before its first success: the last N states up to every gestation

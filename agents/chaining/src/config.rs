@@ -133,8 +133,8 @@ pub struct InitiationConfig {
     pub restrict_early: bool,
     /// Keep training an initiation set with the examples of later executions once it has
     /// converged (true: the seed's reading — ch. 5 says CST's sets were "updated thereafter as
-    /// in Chapter 3"). Default false, frozen at convergence (see the README for the
-    /// measurements).
+    /// in Chapter 3"). Default true; false freezes the set at convergence (the README has
+    /// both measured).
     pub keep_learning: bool,
     /// With `keep_learning`: once converged, each new batch (one execution's examples) is
     /// trained by the k sweeps over the batch and a class-balanced uniform sample (reservoir)
@@ -147,7 +147,7 @@ pub struct InitiationConfig {
     /// state the option has failed from before also removes the positives within δ_max of its
     /// start from the δ_max restriction, so the start leaves the set (the logistic boundary
     /// over 2nd-order features cannot cut out such small regions). Not in the seed; default
-    /// false.
+    /// true (measured: the given options gain, chaining is unchanged; see the README).
     pub forget_failed: bool,
     /// States an option's set starts from before its first success: for every transition that
     /// triggered its target while it gestated, the last this-many states of the episode up to
@@ -171,9 +171,9 @@ impl Default for InitiationConfig {
             convergence_episodes: 2,
             max_distance: 0.1,
             restrict_early: true,
-            keep_learning: false,
+            keep_learning: true,
             keep_reservoir: 500,
-            forget_failed: false,
+            forget_failed: true,
             trigger_window: 1,
             weighting: Weighting::Balanced,
         }
