@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{LocalSession, Selection, SelectionSession, Selector, SessionError};
 use skillbus_bus::Env;
-use skillbus_bus::msg::{Action, Trajectory};
+use skillbus_bus::msg::{Abstraction, Action, Trajectory};
 use skillbus_playroom::{
     OptionActions, OptionKind, PlayroomAgent, PlayroomConfig, SessionFactory, Skill, SkillLearner,
     SkillPolicy, SkillStart, local_sessions,
@@ -128,9 +128,12 @@ fn given_options_use_their_pair_and_reach_their_targets() {
 }
 
 /// A real in-process session that also keeps every selection it returned.
+/// The selections a [`Recorder`] has returned, with the option they were for.
+type Seen = Arc<Mutex<Vec<(String, Selection)>>>;
+
 struct Recorder {
     inner: LocalSession,
-    seen: Arc<Mutex<Vec<(String, Selection)>>>,
+    seen: Seen,
     target: String,
 }
 
@@ -143,6 +146,32 @@ impl SelectionSession for Recorder {
             .push((self.target.clone(), s.clone()));
         Ok(s)
     }
+}
+
+/// A selection option for `target` following the optimal policy, whose session records every
+/// selection it returns.
+fn recorded_selection_skill(
+    target: OptionTarget,
+    library: &[Abstraction],
+    cfg: &PlayroomConfig,
+) -> (Skill, Seen) {
+    let seen: Seen = Arc::default();
+    let selector = Selector::new(library, STATE_DIM, NUM_ACTIONS, cfg.selection.selector).unwrap();
+    let session = Recorder {
+        inner: LocalSession::new(selector),
+        seen: seen.clone(),
+        target: target.name(),
+    };
+    let skill = Skill::new(
+        target,
+        OptionKind::Selection,
+        SkillPolicy::Optimal(target),
+        Some(Box::new(session)),
+        cfg,
+        0,
+    )
+    .unwrap();
+    (skill, seen)
 }
 
 /// Runs one execution of `skill` from a fresh layout (its policy's actions) to the end.
@@ -166,22 +195,7 @@ fn selection_commits_only_from_episode_five_at_95_percent_with_the_upgraded_fit(
     let target = OptionTarget::all()[11]; // hand-green_button
     let cfg = PlayroomConfig::default();
     let library = abstraction_library();
-    let seen: Arc<Mutex<Vec<(String, Selection)>>> = Arc::default();
-    let selector = Selector::new(&library, STATE_DIM, NUM_ACTIONS, cfg.selection.selector).unwrap();
-    let session = Recorder {
-        inner: LocalSession::new(selector),
-        seen: seen.clone(),
-        target: target.name(),
-    };
-    let mut skill = Skill::new(
-        target,
-        OptionKind::Selection,
-        SkillPolicy::Optimal(target),
-        Some(Box::new(session)),
-        &cfg,
-        0,
-    )
-    .unwrap();
+    let (mut skill, seen) = recorded_selection_skill(target, &library, &cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(4);
     // Episodes 0–4: trajectories are collected, nothing is committed however confident.
     for episode in 0..5 {
@@ -245,23 +259,7 @@ fn selection_options_send_at_most_per_episode_trajectories_of_each_episode() {
     for (cap, per) in [(Some(3), 3), (None, 5)] {
         let mut cfg = PlayroomConfig::default();
         cfg.selection.per_episode = cap;
-        let seen: Arc<Mutex<Vec<(String, Selection)>>> = Arc::default();
-        let selector =
-            Selector::new(&library, STATE_DIM, NUM_ACTIONS, cfg.selection.selector).unwrap();
-        let session = Recorder {
-            inner: LocalSession::new(selector),
-            seen: seen.clone(),
-            target: target.name(),
-        };
-        let mut skill = Skill::new(
-            target,
-            OptionKind::Selection,
-            SkillPolicy::Optimal(target),
-            Some(Box::new(session)),
-            &cfg,
-            0,
-        )
-        .unwrap();
+        let (mut skill, seen) = recorded_selection_skill(target, &library, &cfg);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         for episode in 0..5 {
             for _ in 0..5 {
@@ -366,7 +364,7 @@ fn selection_agents_send_reached_executions_to_their_sessions() {
     let mut e = env(21);
     let cfg = config(4000);
     let library = e.spec().abstractions.clone();
-    let seen: Arc<Mutex<Vec<(String, Selection)>>> = Arc::default();
+    let seen: Seen = Arc::default();
     let factory: SessionFactory = {
         let (library, seen, sel_cfg) = (library.clone(), seen.clone(), cfg.selection.selector);
         Box::new(move |t: OptionTarget| {
