@@ -343,19 +343,16 @@ impl ChainingAgent {
                 continue;
             }
             let q = self.trigger_value(s, a, reward, next_state, terminal)?;
+            let seeds = self.trigger_states(s);
             for &n in &self.tree.events[e].options {
                 let node = &mut self.tree.nodes[n];
                 if let Stage::Gestating { best_q, .. } = &mut node.stage {
                     *best_q = best_q.max(q);
-                    if self.recent.is_empty() {
-                        node.triggers.push(s.to_vec());
-                    } else {
-                        node.triggers.extend(self.recent.iter().cloned());
-                    }
+                    node.triggers.extend(seeds.iter().cloned());
                 }
             }
             if create {
-                self.create(e, s, q)?;
+                self.create(e, q, seeds)?;
             }
         }
         Ok(())
@@ -406,7 +403,17 @@ impl ChainingAgent {
             .any(|&n| running == Some(n) || !self.tree.nodes[n].converged() || before[n])
     }
 
-    fn create(&mut self, e: usize, s: &[f64], q: f64) -> Result<(), ChainingError> {
+    /// The states a trigger at `s` seeds a gestating option's pre-success set with: the
+    /// episode's last `trigger_window` states (which end with `s`), or `s` alone.
+    fn trigger_states(&self, s: &[f64]) -> Vec<Vec<f64>> {
+        if self.recent.is_empty() {
+            vec![s.to_vec()]
+        } else {
+            self.recent.iter().cloned().collect()
+        }
+    }
+
+    fn create(&mut self, e: usize, q: f64, triggers: Vec<Vec<f64>>) -> Result<(), ChainingError> {
         let index = self.tree.nodes.len();
         let parent = self.tree.events[e].owner();
         let map = AbstractionMap::new(&self.option_abstraction, self.state_dim, self.actions)?;
@@ -451,11 +458,7 @@ impl ChainingAgent {
                 best_q: q,
             },
             created: self.episode,
-            triggers: if self.recent.is_empty() {
-                vec![s.to_vec()]
-            } else {
-                self.recent.iter().cloned().collect()
-            },
+            triggers,
             initial_value: None,
             executions: 0,
             successes: 0,
