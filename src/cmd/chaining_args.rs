@@ -135,6 +135,10 @@ pub struct ChainingArgs {
     /// trigger of its target (1: the triggering state alone).
     #[arg(long)]
     pub init_trigger_window: Option<u32>,
+    /// Initiation set before its first success: leave out the δ_max neighbourhood of the
+    /// states it failed from (true, default) or let failures change nothing until then.
+    #[arg(long)]
+    pub init_early_negatives: Option<bool>,
     /// Initiation classifier: class weights.
     #[arg(long, value_enum)]
     pub weighting: Option<WeightingArg>,
@@ -176,6 +180,7 @@ impl ChainingArgs {
         set(&mut c.initiation.keep_reservoir, self.init_keep_reservoir);
         set(&mut c.initiation.forget_failed, self.init_forget_failed);
         set(&mut c.initiation.trigger_window, self.init_trigger_window);
+        set(&mut c.initiation.early_negatives, self.init_early_negatives);
         set(
             &mut c.option.initial_value,
             self.initial_value.map(Into::into),

@@ -175,6 +175,15 @@ impl ChainingAgent {
         &self.inner
     }
 
+    /// The admitted options whose initiation sets contain `state` (exclusions applied), the
+    /// running episode untouched.
+    ///
+    /// # Errors
+    /// A bad state.
+    pub fn available_at(&mut self, state: &[f64]) -> Result<Vec<usize>, ChainingError> {
+        Ok(self.inner.available_at(state)?)
+    }
+
     /// Task-level Q(state, ·): primitives, then admitted options in admission order.
     ///
     /// # Errors
@@ -507,6 +516,7 @@ impl ChainingAgent {
                     let triggers = std::mem::take(&mut self.tree.nodes[n].triggers);
                     let mut set =
                         ChainInitiation::new(self.classifier()?, triggers, i.max_distance);
+                    set.set_early_negatives(i.early_negatives);
                     if i.restrict_early {
                         set.set_max_distance(Some(i.max_distance));
                     }

@@ -155,6 +155,11 @@ pub struct InitiationConfig {
     /// that many steps, and the gestating policy learned off-policy along them; the seed
     /// starts the set "true everywhere" instead (see [`crate::initiation`]).
     pub trigger_window: u32,
+    /// Before its first success, leave the δ_max neighbourhood of every state the option failed
+    /// from out of its set (true, default: those starts are the seed's negative examples, and a
+    /// negative shrinks the seed's set around it); false: failures change nothing until the
+    /// first success, so an option can fail from the same place again and again.
+    pub early_negatives: bool,
     /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
     /// amplifies the majority class, against its stated aim "to balance positive and negative
     /// examples"; on the first Pinball instance it also learned worse (see the README).
@@ -175,6 +180,7 @@ impl Default for InitiationConfig {
             keep_reservoir: 500,
             forget_failed: true,
             trigger_window: 1,
+            early_negatives: true,
             weighting: Weighting::Balanced,
         }
     }

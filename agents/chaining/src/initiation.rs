@@ -1,7 +1,8 @@
 //! The initiation set of an admitted option: the seed's weighted logistic classifier (§3.3.1)
 //! once it has seen both a success and a failure; before that, the neighbourhood (δ_max) of
 //! the states from which its target was triggered during gestation and of the states of its
-//! successful executions.
+//! successful executions — less, before the first success, the neighbourhood of the states it
+//! failed from (the seed's negatives).
 //!
 //! Why the second part: the seed initialises the set to "true everywhere". Taken literally,
 //! with the positive polynomial kernel, the first failed execution makes the logistic set empty
@@ -13,6 +14,11 @@
 //! and the set then grows outwards from them (one class alone has no boundary: with successes
 //! only, the logistic set is everywhere). Once both classes are present the classifier alone
 //! decides, as the seed describes.
+//!
+//! Without the failures cut out, an option that has not yet succeeded keeps its whole
+//! starting neighbourhood however often it fails there: on the first Pinball instance at
+//! b_max = 3 such options failed about 20 times an episode by episode 240 (250 steps each) and
+//! the trees grew to about 90 options.
 
 use skillbus_bus::msg::Classifier;
 use skillbus_learn::classifier::PointIndex;
@@ -24,6 +30,7 @@ pub struct ChainInitiation {
     inner: LogisticClassifier,
     triggers: PointIndex,
     radius: f64,
+    early_negatives: bool,
 }
 
 impl ChainInitiation {
@@ -38,7 +45,13 @@ impl ChainInitiation {
             inner: classifier,
             triggers: index,
             radius,
+            early_negatives: true,
         }
+    }
+
+    /// Whether, before the first success, the states failed from are cut out (default true).
+    pub fn set_early_negatives(&mut self, on: bool) {
+        self.early_negatives = on;
     }
 
     /// (No positive example yet, positives only.)
@@ -67,7 +80,9 @@ impl InitiationClassifier for ChainInitiation {
             (true, _) => {
                 // Validate the state as the classifier would.
                 self.inner.score(state)?;
-                Ok(self.near_known(state))
+                let failed_here =
+                    self.early_negatives && self.inner.near_negative(state, self.radius);
+                Ok(!failed_here && self.near_known(state))
             }
             // Successes only: the classifier (true everywhere on one class, or within δ_max of
             // its positives once restricted), and near the triggers.
@@ -128,11 +143,16 @@ mod tests {
         let mut i = ChainInitiation::new(c, vec![vec![0.9, 0.9]], 0.1);
         assert!(i.predict(&[0.85, 0.9]).unwrap());
         assert!(!i.predict(&[0.2, 0.2]).unwrap());
-        // Failures alone change nothing.
+        // Failures alone cut their neighbourhood out, and open nothing new...
         let mut f = i.clone();
-        f.add_example(&[0.5, 0.5], false).unwrap();
+        f.add_example(&[0.85, 0.9], false).unwrap();
         assert!(!f.predict(&[0.2, 0.2]).unwrap());
-        assert!(f.predict(&[0.9, 0.95]).unwrap());
+        assert!(!f.predict(&[0.9, 0.9]).unwrap());
+        assert!(f.predict(&[0.96, 0.92]).unwrap(), "0.11 from the failure");
+        // ...or, without early negatives, change nothing.
+        f.set_early_negatives(false);
+        assert!(f.predict(&[0.9, 0.9]).unwrap());
+        assert!(!f.predict(&[0.2, 0.2]).unwrap());
         // Successes only: the classifier is true everywhere on one class (the seed's set)...
         let succ = [(vec![0.9, 0.9], true), (vec![0.8, 0.85], true)];
         let mut open = i.clone();

@@ -195,3 +195,43 @@ fn intra_option_value_updates_move_consistent_options() {
     assert!((moved[0] + 100.0).abs() < 1e-9, "{moved:?}");
     assert!(moved[1] > -90.0, "{moved:?}");
 }
+
+#[test]
+fn available_at_lists_admitted_options_whose_effective_sets_contain_a_state() {
+    use skillbus_learn::options::OptionLinks;
+    let mut agent = OptionAgent::new(task_agent(7), OptionAgentConfig::default());
+    let half = |above: bool| -> Vec<(Vec<f64>, bool)> {
+        (0..20)
+            .map(|i| {
+                let x = f64::from(i) / 19.0;
+                (vec![x], (x >= 0.5) == above)
+            })
+            .collect()
+    };
+    // Slot 0: x ≥ 0.5. Slot 1 excludes slot 0 and is true everywhere (untrained). Slot 2 is
+    // never admitted.
+    let a = agent.add_option(goal_option(50, 1));
+    agent
+        .option_mut(a)
+        .unwrap()
+        .initiation_mut()
+        .add_examples(&half(true))
+        .unwrap();
+    let links = OptionLinks {
+        target: Some(a),
+        excluded: vec![a],
+    };
+    let b = agent.add_linked_option(goal_option(50, 2), links).unwrap();
+    agent.add_option(goal_option(50, 3));
+    assert_eq!(agent.available_at(&[0.9]).unwrap(), Vec::<usize>::new());
+    agent.admit(a, 1.0).unwrap();
+    agent.admit(b, 1.0).unwrap();
+    assert_eq!(agent.available_at(&[0.9]).unwrap(), vec![a]);
+    assert_eq!(agent.available_at(&[0.1]).unwrap(), vec![b]);
+    assert!(agent.available_at(&[f64::NAN]).is_err());
+    // A query leaves the episode's sets alone (slot 2 is in its set, but not admitted).
+    agent.begin(&[0.9]).unwrap();
+    assert_eq!(agent.initiation_now(), &[true, false, true]);
+    agent.available_at(&[0.1]).unwrap();
+    assert_eq!(agent.initiation_now(), &[true, false, true]);
+}

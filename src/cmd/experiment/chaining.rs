@@ -26,6 +26,7 @@ use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 use super::super::chaining_args::ChainingArgs;
 use super::chaining_figures::{Sample, draw_sample};
+use super::chaining_trees::{TreeRow, write_trees};
 use super::{HarnessArgs, TableArgs, write_results};
 
 /// The experiment's conditions.
@@ -120,6 +121,7 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
         bail!("no conditions to run");
     }
     let sample: Mutex<Option<Sample>> = Mutex::new(None);
+    let trees: Mutex<Vec<TreeRow>> = Mutex::new(Vec::new());
     let started = Instant::now();
     let runs = ChainingRuns {
         table: &table,
@@ -127,6 +129,7 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
         cfg,
         prelearn: a.prelearn,
         sample: Some((a.harness.run.unwrap_or(0), &sample)),
+        trees: Some(&trees),
     };
     let result = runs.run(&a.conditions, Vec::new(), &a.harness)?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -137,6 +140,11 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     ];
     let pairs = [("chaining", "flat"), ("given", "flat")];
     files.push(write_tests(&result, &pairs, &windows, &dir)?);
+    if let Ok(mut rows) = trees.into_inner()
+        && !rows.is_empty()
+    {
+        files.push(write_trees(&mut rows, &dir)?);
+    }
     if let Some(s) = sample.into_inner().ok().flatten() {
         files.extend(draw_sample(&s, &dir)?);
     }
@@ -157,6 +165,8 @@ pub(super) struct ChainingRuns<'a> {
     pub prelearn: usize,
     /// Trace the last episode of this chaining run into the sample.
     pub sample: Option<(usize, &'a Mutex<Option<Sample>>)>,
+    /// Where to put the final tree of every chaining run.
+    pub trees: Option<&'a Mutex<Vec<TreeRow>>>,
 }
 
 impl<'a> ChainingRuns<'a> {
@@ -191,13 +201,19 @@ impl<'a> ChainingRuns<'a> {
                     },
                 )),
                 Which::Chaining => {
-                    let (sample, learned) = (self.sample, &learned);
+                    let (sample, learned, trees) = (self.sample, &learned, self.trees);
                     first.push(Condition::from_fn(
                         "chaining",
                         move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
                             let keep = sample.filter(|s| s.0 == ctx.run).map(|s| s.1);
-                            let agent =
+                            let mut agent =
                                 chain(table, rules, cfg, ctx.seed, ctx.episodes, emit, keep)?;
+                            if let Some(rows) = trees {
+                                let row = TreeRow::of(&mut agent, table, ctx.run)?;
+                                if let Ok(mut rows) = rows.lock() {
+                                    rows.push(row);
+                                }
+                            }
                             if reuse && let Ok(mut map) = learned.lock() {
                                 map.insert(ctx.run, agent.into_options());
                             }

@@ -121,6 +121,7 @@ pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
         cfg,
         prelearn: a.prelearn,
         sample: None,
+        trees: None,
     };
     let result = runs.run(&a.conditions, vec![cst], &a.harness)?;
     let elapsed = started.elapsed().as_secs_f64();

@@ -5,6 +5,7 @@ mod abstraction;
 mod abstraction_figures;
 mod chaining;
 mod chaining_figures;
+mod chaining_trees;
 mod cst;
 mod cst_agents;
 mod cst_initiation;

@@ -189,6 +189,12 @@ pub struct OptionAgent {
     shared_have: Vec<u8>,
 }
 
+/// Slot `i`'s effective initiation set from every classifier's raw verdict: its own, unless it
+/// overlaps an option it must not (its siblings and ancestors, seed §3.2.3).
+fn effective(raw: &[bool], i: usize, excluded: &[usize]) -> bool {
+    raw[i] && !excluded.iter().any(|&j| raw[j])
+}
+
 impl OptionAgent {
     /// Wraps a task agent whose actions are the primitive actions.
     pub fn new(top: Agent<FourierBasis>, cfg: OptionAgentConfig) -> OptionAgent {
@@ -313,7 +319,7 @@ impl OptionAgent {
         if self.started {
             let raw = self.slots[i].option.can_start(&self.state)?;
             self.raw[i] = raw;
-            let now = raw && !self.slots[i].excluded.iter().any(|&j| self.raw[j]);
+            let now = effective(&self.raw, i, &self.slots[i].excluded);
             self.init_now[i] = now;
             self.init_before[i] = now;
         }
@@ -388,6 +394,24 @@ impl OptionAgent {
         self.run.as_ref().map(|r| r.slot)
     }
 
+    /// The admitted options (slots) whose effective initiation set contains `state`, the
+    /// running episode untouched: e.g. whether a learned tree covers a task's start state.
+    ///
+    /// # Errors
+    /// A bad state.
+    pub fn available_at(&mut self, state: &[f64]) -> Result<Vec<usize>, LearnError> {
+        let raw = self
+            .slots
+            .iter_mut()
+            .map(|s| s.option.can_start(state))
+            .collect::<Result<Vec<bool>, LearnError>>()?;
+        Ok((0..self.slots.len())
+            .filter(|&i| {
+                self.slots[i].action.is_some() && effective(&raw, i, &self.slots[i].excluded)
+            })
+            .collect())
+    }
+
     /// Evaluates every initiation classifier once at `state` (the new current state), the
     /// effective sets, and the task action mask.
     fn refresh_initiation(&mut self, state: &[f64]) -> Result<(), LearnError> {
@@ -396,7 +420,7 @@ impl OptionAgent {
             *raw = slot.option.can_start(state)?;
         }
         for (i, slot) in self.slots.iter().enumerate() {
-            self.init_now[i] = self.raw[i] && !slot.excluded.iter().any(|&j| self.raw[j]);
+            self.init_now[i] = effective(&self.raw, i, &slot.excluded);
         }
         for (k, &slot) in self.action_slot.iter().enumerate() {
             self.mask[self.primitives + k] = self.init_now[slot];
