@@ -53,6 +53,64 @@ impl LearnedOptions {
     pub fn tree(&self) -> &SkillTree {
         &self.tree
     }
+
+    /// Only the options whose initiation sets have converged — the skills an agent announces —
+    /// renumbered in their order, with the links among them. Every ancestor of a converged
+    /// option has converged (an option targets a set only once it has), so the tree stays
+    /// whole; the dropped options are leaves, and only their exclusions go with them.
+    pub fn converged_only(self) -> LearnedOptions {
+        let LearnedOptions { tree, options } = self;
+        let mut renumber = vec![None; tree.nodes.len()];
+        let mut next = 0;
+        for (i, n) in tree.nodes.iter().enumerate() {
+            if n.converged() {
+                renumber[i] = Some(next);
+                next += 1;
+            }
+        }
+        let map = |i: usize| renumber.get(i).copied().flatten();
+        let events = tree
+            .events
+            .into_iter()
+            .filter_map(|e| {
+                let target = match e.target {
+                    Target::Goal => Target::Goal,
+                    Target::Initiation(n) => Target::Initiation(map(n)?),
+                };
+                let options = e.options.into_iter().filter_map(map).collect();
+                Some(TargetEvent { target, options })
+            })
+            .collect::<Vec<_>>();
+        let mut nodes = Vec::new();
+        let mut kept = Vec::new();
+        for (i, (mut node, mut taken)) in tree.nodes.into_iter().zip(options).enumerate() {
+            if map(i).is_none() {
+                continue;
+            }
+            node.parent = node.parent.and_then(map);
+            node.event = events
+                .iter()
+                .position(|e| match (e.target, node.parent) {
+                    (Target::Goal, None) => true,
+                    (Target::Initiation(p), Some(q)) => p == q,
+                    _ => false,
+                })
+                .unwrap_or(0);
+            taken.links.target = taken.links.target.and_then(map);
+            taken.links.excluded = taken
+                .links
+                .excluded
+                .iter()
+                .filter_map(|&j| map(j))
+                .collect();
+            nodes.push(node);
+            kept.push(taken);
+        }
+        LearnedOptions {
+            tree: SkillTree { nodes, events },
+            options: kept,
+        }
+    }
 }
 
 /// A skill-chaining agent for one environment.

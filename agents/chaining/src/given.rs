@@ -231,4 +231,66 @@ mod tests {
         }];
         assert!(LearnedOptions::from_given(bad).is_err());
     }
+
+    #[test]
+    fn converged_only_drops_unconverged_leaves_and_renumbers_the_links() {
+        let env = env();
+        let cfg = ChainingConfig::default();
+        let bounds: Vec<(f64, f64)> = env
+            .spec()
+            .variables
+            .iter()
+            .map(|v| (v.low, v.high))
+            .collect();
+        // 0 → goal; 1 → I(0), still learning; 2 → I(0) (sibling of 1); 3 → I(2).
+        let parents = [None, Some(0), Some(0), Some(2)];
+        let given: Vec<GivenOption> = parents
+            .iter()
+            .enumerate()
+            .map(|(i, &parent)| GivenOption {
+                id: format!("g{i}"),
+                option: option(&bounds, &cfg, &format!("g{i}")),
+                parent,
+                initial_value: 100.0 * i as f64,
+                positives: 1,
+            })
+            .collect();
+        let mut learned = LearnedOptions::from_given(given).unwrap();
+        learned.tree.nodes[1].stage = Stage::Learning {
+            test: skillbus_learn::ConvergenceTest::new(0.15, 2),
+            fresh: false,
+        };
+        let kept = learned.converged_only();
+        let t = kept.tree();
+        let ids: Vec<&str> = t.nodes.iter().map(|n| n.id.as_str()).collect();
+        assert_eq!(ids, ["g0", "g2", "g3"]);
+        assert_eq!(
+            t.nodes.iter().map(|n| n.parent).collect::<Vec<_>>(),
+            [None, Some(0), Some(1)]
+        );
+        let targets: Vec<Target> = t.events.iter().map(|e| e.target).collect();
+        assert_eq!(
+            targets,
+            [
+                Target::Goal,
+                Target::Initiation(0),
+                Target::Initiation(1),
+                Target::Initiation(2)
+            ]
+        );
+        assert_eq!(t.events[1].options, vec![1]);
+        assert_eq!(t.events[2].options, vec![2]);
+        assert_eq!((t.nodes[1].event, t.nodes[2].event), (1, 2));
+        assert_eq!(t.nodes[2].initial_value, Some(300.0));
+        let agent = ChainingAgent::with_options(env.spec(), cfg, 1, kept).unwrap();
+        let inner = agent.options();
+        assert_eq!(inner.options(), 3);
+        assert_eq!(
+            inner.links(1).unwrap().excluded,
+            vec![0],
+            "the dropped sibling is gone"
+        );
+        assert_eq!(inner.links(2).unwrap().excluded, vec![1, 0]);
+        assert_eq!(inner.links(2).unwrap().target, Some(1));
+    }
 }

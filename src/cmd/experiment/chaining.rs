@@ -6,7 +6,8 @@
 //! run k's seed: exactly what run k of the chaining condition ends with when `--prelearn`
 //! equals `--episodes` (then they are taken from it rather than learned again). The given
 //! agents learn a fresh task policy over them on a fresh table, creating no options of their
-//! own.
+//! own; by default they get only the options whose initiation sets have converged (the skills
+//! the run announced; `--given-options all` hands over the ones still learning too).
 
 use std::collections::HashMap;
 use std::io::Write;
@@ -29,6 +30,15 @@ use super::chaining_figures::{Sample, draw_sample};
 use super::chaining_trees::{TreeRow, write_trees};
 use super::{HarnessArgs, TableArgs, write_results};
 
+/// Which of a chaining run's options the given condition gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum GivenOptions {
+    /// Those whose initiation sets have converged: the skills the run announced.
+    Converged,
+    /// Every option, also those still gestating or learning their sets.
+    All,
+}
+
 /// The experiment's conditions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Which {
@@ -48,6 +58,9 @@ pub struct PinballChainingArgs {
     /// Episodes of skill chaining that produce the given options.
     #[arg(long, default_value_t = 250)]
     pub prelearn: usize,
+    /// Which of them the given agents get.
+    #[arg(long, value_enum, default_value = "converged")]
+    pub given_options: GivenOptions,
     /// Conditions to run.
     #[arg(
         long,
@@ -128,6 +141,7 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
         rules,
         cfg,
         prelearn: a.prelearn,
+        given_options: a.given_options,
         sample: Some((a.harness.run.unwrap_or(0), &sample)),
         trees: Some(&trees),
     };
@@ -163,6 +177,7 @@ pub(super) struct ChainingRuns<'a> {
     pub cfg: ChainingConfig,
     /// Episodes of skill chaining that produce the given options.
     pub prelearn: usize,
+    pub given_options: GivenOptions,
     /// Trace the last episode of this chaining run into the sample.
     pub sample: Option<(usize, &'a Mutex<Option<Sample>>)>,
     /// Where to put the final tree of every chaining run.
@@ -236,7 +251,7 @@ impl<'a> ChainingRuns<'a> {
         };
         drop(first);
         if want_given {
-            let prelearn = self.prelearn;
+            let (prelearn, which) = (self.prelearn, self.given_options);
             let learned = &learned;
             let given = Condition::from_fn(
                 "given",
@@ -246,6 +261,10 @@ impl<'a> ChainingRuns<'a> {
                         Some(o) => o,
                         None => chain(table, rules, cfg, ctx.seed, prelearn, &mut |_| {}, None)?
                             .into_options(),
+                    };
+                    let options = match which {
+                        GivenOptions::Converged => options.converged_only(),
+                        GivenOptions::All => options,
                     };
                     let mut given = cfg;
                     given.tree.discover = false;

@@ -19,7 +19,7 @@ use skillbus_cst::{CstOptionsConfig, Demonstration, chaining_options};
 use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, splitmix64_mix};
 
 use super::super::chaining_args::ChainingArgs;
-use super::chaining::{ChainingRuns, Which, table_env, write_tests};
+use super::chaining::{ChainingRuns, GivenOptions, Which, table_env, write_tests};
 use super::cst::DemoArgs;
 use super::cst_segment::{PairTree, segment_pair};
 use super::{HarnessArgs, TableArgs, write_results};
@@ -50,6 +50,9 @@ pub struct PinballCstAgentsArgs {
     /// Episodes of skill chaining that produce the given options.
     #[arg(long, default_value_t = 250)]
     pub prelearn: usize,
+    /// Which of them the given agents get.
+    #[arg(long, value_enum, default_value = "converged")]
+    pub given_options: GivenOptions,
     /// Conditions beside the CST agents.
     #[arg(
         long,
@@ -120,6 +123,7 @@ pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
         rules,
         cfg,
         prelearn: a.prelearn,
+        given_options: a.given_options,
         sample: None,
         trees: None,
     };
