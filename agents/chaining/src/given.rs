@@ -165,17 +165,39 @@ mod tests {
         SkillOption::new(name, policy, Box::new(c), Box::new(EpisodeEnd), 0.0, 250).unwrap()
     }
 
+    fn bounds(env: &Pinball) -> Vec<(f64, f64)> {
+        env.spec()
+            .variables
+            .iter()
+            .map(|v| (v.low, v.high))
+            .collect()
+    }
+
+    /// Option `gi` with parent `parents[i]` and initial value 100 i.
+    fn given_tree(
+        bounds: &[(f64, f64)],
+        cfg: &ChainingConfig,
+        parents: &[Option<usize>],
+    ) -> Vec<GivenOption> {
+        parents
+            .iter()
+            .enumerate()
+            .map(|(i, &parent)| GivenOption {
+                id: format!("g{i}"),
+                option: option(bounds, cfg, &format!("g{i}")),
+                parent,
+                initial_value: 100.0 * i as f64,
+                positives: 1,
+            })
+            .collect()
+    }
+
     #[test]
     fn given_options_become_converged_linked_admitted_nodes() {
         let mut env = env();
         let mut cfg = ChainingConfig::default();
         cfg.task.max_steps = 300;
-        let bounds: Vec<(f64, f64)> = env
-            .spec()
-            .variables
-            .iter()
-            .map(|v| (v.low, v.high))
-            .collect();
+        let bounds = bounds(&env);
         let agent = ChainingAgent::new(env.spec(), cfg, 1).unwrap();
         assert_eq!(
             agent.option_abstraction(),
@@ -183,17 +205,7 @@ mod tests {
         );
         // 0 → goal; 1 → I(0); 2 → I(0) (sibling of 1); 3 → I(2).
         let parents = [None, Some(0), Some(0), Some(2)];
-        let given: Vec<GivenOption> = parents
-            .iter()
-            .enumerate()
-            .map(|(i, &parent)| GivenOption {
-                id: format!("g{i}"),
-                option: option(&bounds, &cfg, &format!("g{i}")),
-                parent,
-                initial_value: 100.0 * i as f64,
-                positives: 1,
-            })
-            .collect();
+        let given = given_tree(&bounds, &cfg, &parents);
         let learned = LearnedOptions::from_given(given).unwrap();
         let t = learned.tree();
         assert_eq!(t.nodes.len(), 4);
@@ -236,25 +248,10 @@ mod tests {
     fn converged_only_drops_unconverged_leaves_and_renumbers_the_links() {
         let env = env();
         let cfg = ChainingConfig::default();
-        let bounds: Vec<(f64, f64)> = env
-            .spec()
-            .variables
-            .iter()
-            .map(|v| (v.low, v.high))
-            .collect();
+        let bounds = bounds(&env);
         // 0 → goal; 1 → I(0), still learning; 2 → I(0) (sibling of 1); 3 → I(2).
         let parents = [None, Some(0), Some(0), Some(2)];
-        let given: Vec<GivenOption> = parents
-            .iter()
-            .enumerate()
-            .map(|(i, &parent)| GivenOption {
-                id: format!("g{i}"),
-                option: option(&bounds, &cfg, &format!("g{i}")),
-                parent,
-                initial_value: 100.0 * i as f64,
-                positives: 1,
-            })
-            .collect();
+        let given = given_tree(&bounds, &cfg, &parents);
         let mut learned = LearnedOptions::from_given(given).unwrap();
         learned.tree.nodes[1].stage = Stage::Learning {
             test: skillbus_learn::ConvergenceTest::new(0.15, 2),
