@@ -50,7 +50,7 @@ pub struct PinballCstAgentsArgs {
     /// Episodes of skill chaining that produce the given options.
     #[arg(long, default_value_t = 250)]
     pub prelearn: usize,
-    /// Which of them the given agents get.
+    /// Which of the pre-learned options the given agents get.
     #[arg(long, value_enum, default_value = "converged")]
     pub given_options: GivenOptions,
     /// Conditions beside the CST agents.
