@@ -150,7 +150,11 @@ fn streamed_demonstrations_end_up_in_the_library_as_a_tree() {
     assert_eq!(by_id("cs-test-n1").parent.as_deref(), Some("cs-test-n0"));
     assert_eq!(by_id("cs-test-n2").parent.as_deref(), Some("cs-test-n1"));
     assert_eq!(by_id("cs-test-n2").abstraction.name, "x0");
-    assert_eq!(by_id("cs-test-n0").provenance.trajectories, ["d0", "d1"]);
+    // Both demonstrations, in the order they arrived: d0's first publish can precede the
+    // service's subscription while d1's does not.
+    let mut from = by_id("cs-test-n0").provenance.trajectories.clone();
+    from.sort();
+    assert_eq!(from, ["d0", "d1"]);
     cst.term();
     cst.wait_for_line("CST stream shutting down", WAIT);
     store.term();
