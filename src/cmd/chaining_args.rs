@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use skillbus_chaining::ChainingConfig;
-use skillbus_chaining::config::{InitialValue, Weighting};
+use skillbus_chaining::config::{InitialValue, OffPolicy, Weighting};
 
 /// Which of the seed's settings to start from (Table 3.1).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -50,6 +50,21 @@ impl From<InitialValueArg> for InitialValue {
     }
 }
 
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum OffPolicyArg {
+    Set,
+    Everywhere,
+}
+
+impl From<OffPolicyArg> for OffPolicy {
+    fn from(v: OffPolicyArg) -> OffPolicy {
+        match v {
+            OffPolicyArg::Set => OffPolicy::Set,
+            OffPolicyArg::Everywhere => OffPolicy::Everywhere,
+        }
+    }
+}
+
 /// Skill-chaining parameters (defaults: seed Table 3.1).
 #[derive(Debug, Clone, Args)]
 pub struct ChainingArgs {
@@ -86,6 +101,10 @@ pub struct ChainingArgs {
     /// Options: completion reward c of R + c·T.
     #[arg(long)]
     pub completion_reward: Option<f64>,
+    /// Options: learn off-policy from the transitions out of their initiation set only, or
+    /// from every transition outside the sets they must not overlap.
+    #[arg(long, value_enum)]
+    pub option_off_policy: Option<OffPolicyArg>,
     /// b_max (0: unbounded).
     #[arg(long)]
     pub max_branching: Option<u32>,
@@ -165,6 +184,10 @@ impl ChainingArgs {
         set(&mut c.option.alpha, self.option_alpha);
         set(&mut c.option.epsilon, self.option_epsilon);
         set(&mut c.option.completion_reward, self.completion_reward);
+        set(
+            &mut c.option.off_policy,
+            self.option_off_policy.map(Into::into),
+        );
         if let Some(b) = self.max_branching {
             c.tree.max_branching = (b > 0).then_some(b);
         }

@@ -4,7 +4,7 @@
 //! option how many task decisions were taken inside its initiation set, how often it was chosen
 //! there, and the mean of Q(s, o) − max_a Q(s, a) over those decisions; and how close the ball
 //! came to the states it left for the goal while the goal option gestated (4-D distance, and the
-//! velocity distance where the position is within 0.05) — the goal option's set before its
+//! velocity distance where the position is within 0.05), and the steps taken under each option — the goal option's set before its
 //! first success. Ends with the tree.
 //!
 //! `cargo run --release -p skillbus-chaining --example chain_stall -- [RUN] [EPISODES]
@@ -37,6 +37,8 @@ struct Use {
     inside: u64,
     chosen: u64,
     gap: f64,
+    /// Steps taken under the option.
+    steps: u64,
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -84,6 +86,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 }
             }
             running = o;
+            if let Some(u) = o.and_then(|i| uses.get_mut(i)) {
+                u.steps += 1;
+            }
             let tr = env.step(&Action::Discrete(a))?;
             ret += tr.reward;
             steps += 1;
@@ -114,10 +119,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             );
             for (i, u) in uses.iter().enumerate().filter(|(_, u)| u.inside > 0) {
                 line.push_str(&format!(
-                    " | o{i} inside {} chosen {} gap {:.0}",
+                    " | o{i} inside {} chosen {} gap {:.0} steps {}",
                     u.inside,
                     u.chosen,
-                    u.gap / u.inside as f64
+                    u.gap / u.inside as f64,
+                    u.steps
                 ));
             }
             println!("{line}");

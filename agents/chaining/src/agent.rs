@@ -20,7 +20,7 @@ use skillbus_learn::{
     AbstractionMap, Agent, ConvergenceTest, FlatConfig, FourierBasis, LogisticClassifier,
 };
 
-use crate::config::{ChainingConfig, InitialValue};
+use crate::config::{ChainingConfig, InitialValue, OffPolicy};
 use crate::error::ChainingError;
 use crate::initiation::ChainInitiation;
 use crate::tree::{SkillNode, SkillTree, Stage, Target, TargetEvent};
@@ -152,7 +152,13 @@ impl ChainingAgent {
         let option_abstraction = crate::given::option_abstraction(&bounds, &cfg);
         AbstractionMap::new(&option_abstraction, bounds.len(), actions)?;
         Ok(ChainingAgent {
-            inner: OptionAgent::new(task, OptionAgentConfig::default()),
+            inner: OptionAgent::new(
+                task,
+                OptionAgentConfig {
+                    off_policy_everywhere: cfg.option.off_policy == OffPolicy::Everywhere,
+                    ..OptionAgentConfig::default()
+                },
+            ),
             tree: SkillTree::new(),
             state_dim: bounds.len(),
             actions,

@@ -54,6 +54,23 @@ pub struct OptionConfig {
     /// What Q(s, o) is initialised from, per transition that triggered the option's target
     /// during gestation (the largest is used).
     pub initial_value: InitialValue,
+    /// Which of the agent's transitions an option's policy learns from off-policy.
+    pub off_policy: OffPolicy,
+}
+
+/// Which transitions (taken by the task policy or by another option) an option learns from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OffPolicy {
+    /// Those from a state in its initiation set (seed §3.3.1: "off-policy updates to an
+    /// option for states outside its initiation set were ignored"). The seed's sets start
+    /// "true everywhere"; ours start as a small neighbourhood (see [`crate::initiation`]), so
+    /// read this way an option's policy learns only there.
+    Set,
+    /// Every transition from a state outside the sets it must not overlap (its target's,
+    /// ancestors' and siblings'): everything the seed's "true everywhere" set would let it
+    /// learn from, for the whole run.
+    Everywhere,
 }
 
 /// The value of a transition s –a→ s' that triggered an option's target (seed §3.3.1: "we
@@ -80,6 +97,7 @@ impl Default for OptionConfig {
             epsilon: 0.01,
             completion_reward: 0.0,
             initial_value: InitialValue::Q,
+            off_policy: OffPolicy::Set,
         }
     }
 }
@@ -298,10 +316,12 @@ mod tests {
 
     #[test]
     fn toml_overrides_and_errors() {
-        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\n";
+        let text =
+            "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\n";
         let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
         assert_eq!(c.tree.gestation, 4);
         assert_eq!(c.option.alpha, 0.001);
+        assert_eq!(c.option.off_policy, OffPolicy::Everywhere);
         assert_eq!(c.task.order, 5, "unset fields keep the base");
         assert_eq!(c.tree.max_skill_steps, 250);
 

@@ -22,7 +22,7 @@ pub mod skills;
 pub mod tree;
 
 pub use agent::{ChainingAgent, LearnedOptions, TreeChanges};
-pub use config::{ChainingConfig, InitialValue};
+pub use config::{ChainingConfig, InitialValue, OffPolicy};
 pub use episode::{EpisodeReport, TracePoint};
 pub use error::ChainingError;
 pub use given::GivenOption;

@@ -235,3 +235,35 @@ fn available_at_lists_admitted_options_whose_effective_sets_contain_a_state() {
     agent.available_at(&[0.1]).unwrap();
     assert_eq!(agent.initiation_now(), &[true, false, true]);
 }
+
+#[test]
+fn off_policy_learning_outside_the_set_only_when_asked() {
+    let mut changed = Vec::new();
+    for everywhere in [false, true] {
+        let cfg = OptionAgentConfig {
+            off_policy_everywhere: everywhere,
+            ..OptionAgentConfig::default()
+        };
+        let mut agent = OptionAgent::new(task_agent(9), cfg);
+        let slot = agent.add_option(goal_option(50, 10));
+        // Never chosen, and its set is x ≥ 0.5.
+        agent.admit(slot, -1e6).unwrap();
+        let examples: Vec<(Vec<f64>, bool)> = (0..20)
+            .map(|i| {
+                let x = f64::from(i) / 19.0;
+                (vec![x], x >= 0.5)
+            })
+            .collect();
+        let init = agent.option_mut(slot).unwrap().initiation_mut();
+        init.add_examples(&examples).unwrap();
+        assert!(!init.predict(&[0.1]).unwrap());
+        let before = agent.option(slot).unwrap().policy().q().clone();
+        // One primitive step from 0.1, outside the set.
+        let d = agent.begin(&[0.1]).unwrap();
+        assert!(matches!(d.choice, Choice::Primitive(_)));
+        let (r, x1, done) = env_step(0.1, d.action);
+        agent.observe(r, &[x1], done).unwrap();
+        changed.push(agent.option(slot).unwrap().policy().q() != &before);
+    }
+    assert_eq!(changed, [false, true]);
+}

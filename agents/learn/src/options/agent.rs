@@ -40,6 +40,12 @@ pub struct OptionAgentConfig {
     /// Intra-option value updates of the task Q for admitted options that could have been
     /// executing. Not used by the seed's skill chaining; default false.
     pub intra_option_values: bool,
+    /// Every option learns off-policy from every transition that starts outside the sets it
+    /// must not overlap (its target's, its ancestors' and siblings'), not only from those that
+    /// start inside its own initiation set (the seed's rule, the default false). With sets
+    /// learned from a small neighbourhood outwards, the seed's rule confines an option's
+    /// policy to that neighbourhood.
+    pub off_policy_everywhere: bool,
 }
 
 impl Default for OptionAgentConfig {
@@ -47,6 +53,7 @@ impl Default for OptionAgentConfig {
         OptionAgentConfig {
             discard_failed_runs: true,
             intra_option_values: false,
+            off_policy_everywhere: false,
         }
     }
 }
@@ -178,6 +185,10 @@ pub struct OptionAgent {
     /// step and at the current state.
     init_before: Vec<bool>,
     init_now: Vec<bool>,
+    /// Outside every set the slot must not overlap, at the state before the last step and at
+    /// the current state (where it learns with `off_policy_everywhere`).
+    clear_before: Vec<bool>,
+    clear_now: Vec<bool>,
     phi: Vec<f64>,
     phi_next: Vec<f64>,
     /// Per slot, the first slot with the same deterministic abstraction: options in one group
@@ -192,7 +203,12 @@ pub struct OptionAgent {
 /// Slot `i`'s effective initiation set from every classifier's raw verdict: its own, unless it
 /// overlaps an option it must not (its siblings and ancestors, seed §3.2.3).
 fn effective(raw: &[bool], i: usize, excluded: &[usize]) -> bool {
-    raw[i] && !excluded.iter().any(|&j| raw[j])
+    raw[i] && clear_of(raw, excluded)
+}
+
+/// Whether none of the `excluded` slots' raw verdicts holds.
+fn clear_of(raw: &[bool], excluded: &[usize]) -> bool {
+    !excluded.iter().any(|&j| raw[j])
 }
 
 impl OptionAgent {
@@ -214,6 +230,8 @@ impl OptionAgent {
             raw: Vec::new(),
             init_before: Vec::new(),
             init_now: Vec::new(),
+            clear_before: Vec::new(),
+            clear_now: Vec::new(),
             phi: vec![0.0; f],
             phi_next: vec![0.0; f],
             group: Vec::new(),
@@ -290,6 +308,8 @@ impl OptionAgent {
         self.raw.push(false);
         self.init_before.push(false);
         self.init_now.push(false);
+        self.clear_before.push(false);
+        self.clear_now.push(false);
         self.slots.len() - 1
     }
 
@@ -319,9 +339,11 @@ impl OptionAgent {
         if self.started {
             let raw = self.slots[i].option.can_start(&self.state)?;
             self.raw[i] = raw;
-            let now = effective(&self.raw, i, &self.slots[i].excluded);
-            self.init_now[i] = now;
-            self.init_before[i] = now;
+            let clear = clear_of(&self.raw, &self.slots[i].excluded);
+            self.init_now[i] = raw && clear;
+            self.init_before[i] = raw && clear;
+            self.clear_now[i] = clear;
+            self.clear_before[i] = clear;
         }
         Ok(i)
     }
@@ -416,11 +438,13 @@ impl OptionAgent {
     /// effective sets, and the task action mask.
     fn refresh_initiation(&mut self, state: &[f64]) -> Result<(), LearnError> {
         std::mem::swap(&mut self.init_before, &mut self.init_now);
+        std::mem::swap(&mut self.clear_before, &mut self.clear_now);
         for (raw, slot) in self.raw.iter_mut().zip(self.slots.iter_mut()) {
             *raw = slot.option.can_start(state)?;
         }
         for (i, slot) in self.slots.iter().enumerate() {
-            self.init_now[i] = effective(&self.raw, i, &slot.excluded);
+            self.clear_now[i] = clear_of(&self.raw, &slot.excluded);
+            self.init_now[i] = self.raw[i] && self.clear_now[i];
         }
         for (k, &slot) in self.action_slot.iter().enumerate() {
             self.mask[self.primitives + k] = self.init_now[slot];
@@ -472,6 +496,7 @@ impl OptionAgent {
         self.run = None;
         self.refresh_initiation(state)?;
         self.init_before.clone_from(&self.init_now);
+        self.clear_before.clone_from(&self.clear_now);
         let a = self.top.begin_masked(state, Some(&self.mask))?;
         let d = self.start(a, state)?;
         self.state.clear();
@@ -501,11 +526,17 @@ impl OptionAgent {
 
         // Initiation sets at s' (those at s become `init_before`); then every other option
         // whose set contains s learns its policy off-policy from this transition (seed §3.3.1:
-        // updates outside it are ignored).
+        // updates outside it are ignored), or with `off_policy_everywhere` every other option
+        // whose excluded sets do not contain s.
         self.refresh_initiation(next_state)?;
         self.shared_have.iter_mut().for_each(|h| *h = 0);
         for i in 0..self.slots.len() {
-            if Some(i) != running && self.init_before[i] {
+            let learns = if self.cfg.off_policy_everywhere {
+                self.clear_before[i]
+            } else {
+                self.init_before[i]
+            };
+            if Some(i) != running && learns {
                 let triggered = self.target_fired(i, next_state, terminal)?;
                 let absorbing = triggered || terminal;
                 let g = self.group[i];

@@ -1,0 +1,124 @@
+//! Diagnostic of how far an option's policy reaches: runs chaining run RUN of `skillbus
+//! experiment pinball-chaining` (table `simple`, Java rules, base seed 1, Table 3.1 defaults,
+//! b_max from the command line) for EPISODES episodes, then takes the states of one more
+//! episode and, for the goal option o0, starts its ε-greedy policy from the states k steps
+//! before the ball first entered its initiation set (TRIALS times each) and counts how often it
+//! reaches the goal within s_max steps.
+//!
+//! `cargo run --release -p skillbus-chaining --example option_reach -- [RUN] [EPISODES]
+//! [MAX_BRANCHING] [TRIALS] [COMPLETION_REWARD] [EVERYWHERE]` (defaults 0, 250, 1, 20, 0, 0; EVERYWHERE 1:
+//! `--option-off-policy everywhere`).
+
+use skillbus_bus::Env;
+use skillbus_bus::msg::Action;
+use skillbus_chaining::{ChainingAgent, ChainingConfig, OffPolicy};
+use skillbus_learn::harness::run_seed;
+use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+
+fn arg(i: usize, default: u64) -> u64 {
+    std::env::args()
+        .nth(i)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(default)
+}
+
+/// One episode; returns its states (the state before every step).
+fn episode(
+    env: &mut Pinball,
+    agent: &mut ChainingAgent,
+    max_steps: u64,
+) -> Result<Vec<Vec<f64>>, Box<dyn std::error::Error>> {
+    let obs = env.reset(None)?;
+    let (mut a, _) = agent.begin(&obs.state)?;
+    let mut states = vec![obs.state];
+    loop {
+        let tr = env.step(&Action::Discrete(a))?;
+        let cut = !tr.terminal && (tr.truncated || states.len() as u64 >= max_steps);
+        let next = agent.observe(tr.reward, &tr.next_state, tr.terminal)?;
+        match next {
+            Some((na, _)) if !cut => {
+                a = na;
+                states.push(tr.next_state);
+            }
+            _ => break,
+        }
+    }
+    agent.end_episode()?;
+    Ok(states)
+}
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let run = arg(1, 0);
+    let episodes = arg(2, 250);
+    let b = arg(3, 1);
+    let trials = arg(4, 20);
+    let mut cfg = ChainingConfig::pinball();
+    cfg.option.completion_reward = arg(5, 0) as f64;
+    if arg(6, 0) == 1 {
+        cfg.option.off_policy = OffPolicy::Everywhere;
+    }
+    cfg.tree.max_branching = (b > 0).then_some(b as u32);
+    let seed = run_seed(1, run);
+    let mut env = Pinball::new(
+        PinballConfig::resolve("simple")?,
+        PinballOptions {
+            rules: Rules::Java,
+            seed,
+            max_steps: None,
+        },
+    );
+    let mut agent = ChainingAgent::new(env.spec(), cfg.clone(), seed)?;
+    for _ in 0..episodes {
+        episode(&mut env, &mut agent, cfg.task.max_steps)?;
+    }
+    let states = episode(&mut env, &mut agent, cfg.task.max_steps)?;
+    let mut entry = None;
+    for (t, s) in states.iter().enumerate() {
+        if agent.available_at(s)?.contains(&0) {
+            entry = Some(t);
+            break;
+        }
+    }
+    let Some(entry) = entry else {
+        println!(
+            "the last episode never entered o0's set ({} steps)",
+            states.len()
+        );
+        return Ok(());
+    };
+    println!(
+        "last episode: {} steps, enters o0's set at step {entry}",
+        states.len()
+    );
+    let mut policy = agent.options().option(0)?.policy().clone();
+    for k in [0usize, 1, 2, 5, 10, 20, 40, 80, 160] {
+        let Some(t) = entry.checked_sub(k) else {
+            break;
+        };
+        let start: [f64; 4] = states[t][..].try_into()?;
+        let (mut reached, mut steps) = (0, 0u64);
+        for _ in 0..trials {
+            env.reset_to(start);
+            let mut s = start.to_vec();
+            for n in 1..=cfg.tree.max_skill_steps {
+                let a = policy.act(&s)?;
+                let tr = env.step(&Action::Discrete(a))?;
+                if tr.terminal {
+                    reached += 1;
+                    steps += u64::from(n);
+                    break;
+                }
+                s = tr.next_state;
+            }
+        }
+        println!(
+            "{k:>3} steps before entry {:?}: reached the goal {reached}/{trials} (mean {:.0} steps)",
+            states[t]
+                .iter()
+                .map(|v| (v * 100.0).round() / 100.0)
+                .collect::<Vec<_>>(),
+            steps as f64 / f64::from(reached.max(1))
+        );
+    }
+    Ok(())
+}
