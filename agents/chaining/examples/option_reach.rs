@@ -67,7 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             max_steps: None,
         },
     );
-    let mut agent = ChainingAgent::new(env.spec(), cfg.clone(), seed)?;
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
     for _ in 0..episodes {
         episode(&mut env, &mut agent, cfg.task.max_steps)?;
     }
