@@ -10,18 +10,12 @@
 //! `cargo run --release -p skillbus-chaining --example chain_stall -- [RUN] [EPISODES]
 //! [MAX_BRANCHING] [EVERY]` (defaults 0, 250, 1, 25).
 
+mod common;
+
+use common::{arg, chaining_run};
 use skillbus_bus::Env;
 use skillbus_bus::msg::Action;
-use skillbus_chaining::{ChainingAgent, ChainingConfig, Stage};
-use skillbus_learn::harness::run_seed;
-use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
-
-fn arg(i: usize, default: u64) -> u64 {
-    std::env::args()
-        .nth(i)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(default)
-}
+use skillbus_chaining::{ChainingAgent, Stage};
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
@@ -46,17 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes = arg(2, 250);
     let b = arg(3, 1);
     let every = arg(4, 25).max(1);
-    let mut cfg = ChainingConfig::pinball();
-    cfg.tree.max_branching = (b > 0).then_some(b as u32);
-    let seed = run_seed(1, run);
-    let mut env = Pinball::new(
-        PinballConfig::resolve("simple")?,
-        PinballOptions {
-            rules: Rules::Java,
-            seed,
-            max_steps: None,
-        },
-    );
+    let (cfg, seed, mut env) = chaining_run(run, b)?;
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
     let primitives = agent.options().primitives();
     // States the ball left for the goal while the goal option gestated.

@@ -6,29 +6,13 @@
 //! `cargo run --release -p skillbus-chaining --example given_options -- [RUN] [EPISODES]
 //! [GIVEN_EPISODES] [MAX_BRANCHING]` (defaults 0, 250, 5, 1).
 
+mod common;
+
+use common::{arg, chaining_run, table};
 use skillbus_bus::Env;
 use skillbus_bus::msg::Action;
-use skillbus_chaining::{ChainingAgent, ChainingConfig, SkillTree, Stage, TracePoint};
-use skillbus_learn::harness::{run_seed, splitmix64_mix};
-use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
-
-fn table(seed: u64) -> Result<Pinball, Box<dyn std::error::Error>> {
-    Ok(Pinball::new(
-        PinballConfig::resolve("simple")?,
-        PinballOptions {
-            rules: Rules::Java,
-            seed,
-            max_steps: None,
-        },
-    ))
-}
-
-fn arg(i: usize, default: u64) -> u64 {
-    std::env::args()
-        .nth(i)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(default)
-}
+use skillbus_chaining::{ChainingAgent, SkillTree, Stage, TracePoint};
+use skillbus_learn::harness::splitmix64_mix;
 
 fn stage(s: &Stage) -> String {
     match s {
@@ -81,12 +65,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes = arg(2, 250);
     let given_episodes = arg(3, 5);
     let b = arg(4, 1);
-    let mut cfg = ChainingConfig::pinball();
-    cfg.tree.max_branching = (b > 0).then_some(b as u32);
-    let seed = run_seed(1, run); // the experiment's default base seed
-
     // The chaining run, as the experiment's `chain`.
-    let mut env = table(seed)?;
+    let (cfg, seed, mut env) = chaining_run(run, b)?;
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
     let mut last = None;
     for e in 0..episodes {

@@ -6,72 +6,33 @@
 //! reaches the goal within s_max steps.
 //!
 //! `cargo run --release -p skillbus-chaining --example option_reach -- [RUN] [EPISODES]
-//! [MAX_BRANCHING] [TRIALS] [COMPLETION_REWARD] [EVERYWHERE]` (defaults 0, 250, 1, 20, 0, 0; EVERYWHERE 1:
-//! `--option-off-policy everywhere`).
+//! [MAX_BRANCHING] [TRIALS] [COMPLETION_REWARD] [EVERYWHERE]` (defaults 0, 250, 1, 20, 0, 0;
+//! EVERYWHERE 1: `--option-off-policy everywhere`).
 
+mod common;
+
+use common::{arg, chaining_run};
 use skillbus_bus::Env;
 use skillbus_bus::msg::Action;
-use skillbus_chaining::{ChainingAgent, ChainingConfig, OffPolicy};
-use skillbus_learn::harness::run_seed;
-use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
-
-fn arg(i: usize, default: u64) -> u64 {
-    std::env::args()
-        .nth(i)
-        .and_then(|a| a.parse().ok())
-        .unwrap_or(default)
-}
-
-/// One episode; returns its states (the state before every step).
-fn episode(
-    env: &mut Pinball,
-    agent: &mut ChainingAgent,
-    max_steps: u64,
-) -> Result<Vec<Vec<f64>>, Box<dyn std::error::Error>> {
-    let obs = env.reset(None)?;
-    let (mut a, _) = agent.begin(&obs.state)?;
-    let mut states = vec![obs.state];
-    loop {
-        let tr = env.step(&Action::Discrete(a))?;
-        let cut = !tr.terminal && (tr.truncated || states.len() as u64 >= max_steps);
-        let next = agent.observe(tr.reward, &tr.next_state, tr.terminal)?;
-        match next {
-            Some((na, _)) if !cut => {
-                a = na;
-                states.push(tr.next_state);
-            }
-            _ => break,
-        }
-    }
-    agent.end_episode()?;
-    Ok(states)
-}
+use skillbus_chaining::{ChainingAgent, OffPolicy};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let run = arg(1, 0);
     let episodes = arg(2, 250);
-    let b = arg(3, 1);
     let trials = arg(4, 20);
-    let mut cfg = ChainingConfig::pinball();
+    let (mut cfg, seed, mut env) = chaining_run(arg(1, 0), arg(3, 1))?;
     cfg.option.completion_reward = arg(5, 0) as f64;
     if arg(6, 0) == 1 {
         cfg.option.off_policy = OffPolicy::Everywhere;
     }
-    cfg.tree.max_branching = (b > 0).then_some(b as u32);
-    let seed = run_seed(1, run);
-    let mut env = Pinball::new(
-        PinballConfig::resolve("simple")?,
-        PinballOptions {
-            rules: Rules::Java,
-            seed,
-            max_steps: None,
-        },
-    );
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
     for _ in 0..episodes {
-        episode(&mut env, &mut agent, cfg.task.max_steps)?;
+        agent.episode(&mut env, None, false)?;
     }
-    let states = episode(&mut env, &mut agent, cfg.task.max_steps)?;
+    let trace = agent
+        .episode(&mut env, None, true)?
+        .trace
+        .unwrap_or_default();
+    let states: Vec<Vec<f64>> = trace.into_iter().map(|p| p.state).collect();
     let mut entry = None;
     for (t, s) in states.iter().enumerate() {
         if agent.available_at(s)?.contains(&0) {
@@ -81,13 +42,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let Some(entry) = entry else {
         println!(
-            "the last episode never entered o0's set ({} steps)",
+            "the last episode never entered o0's set ({} states)",
             states.len()
         );
         return Ok(());
     };
     println!(
-        "last episode: {} steps, enters o0's set at step {entry}",
+        "last episode: {} states, enters o0's set at step {entry}",
         states.len()
     );
     let mut policy = agent.options().option(0)?.policy().clone();
@@ -101,8 +62,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             env.reset_to(start);
             let mut s = start.to_vec();
             for n in 1..=cfg.tree.max_skill_steps {
-                let a = policy.act(&s)?;
-                let tr = env.step(&Action::Discrete(a))?;
+                let tr = env.step(&Action::Discrete(policy.act(&s)?))?;
                 if tr.terminal {
                     reached += 1;
                     steps += u64::from(n);

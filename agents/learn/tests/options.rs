@@ -57,6 +57,20 @@ fn goal_option(max_steps: u32, seed: u64) -> SkillOption {
     .unwrap()
 }
 
+/// Teaches `slot`'s initiation set that x < 0.5 is outside it.
+fn right_half_only(agent: &mut OptionAgent, slot: usize) {
+    let init = agent.option_mut(slot).unwrap().initiation_mut();
+    let examples: Vec<(Vec<f64>, bool)> = (0..20)
+        .map(|i| {
+            let x = f64::from(i) / 19.0;
+            (vec![x], x >= 0.5)
+        })
+        .collect();
+    init.add_examples(&examples).unwrap();
+    assert!(!init.predict(&[0.1]).unwrap());
+    assert!(init.predict(&[0.9]).unwrap());
+}
+
 /// Runs one episode from `x0`; returns (steps, option executions ended).
 fn episode(agent: &mut OptionAgent, x0: f64) -> (usize, Vec<skillbus_learn::options::OptionEnd>) {
     let mut x = x0;
@@ -149,17 +163,7 @@ fn initiation_sets_mask_the_options() {
     let mut agent = OptionAgent::new(task_agent(5), OptionAgentConfig::default());
     let slot = agent.add_option(goal_option(50, 6));
     agent.admit(slot, 1e6).unwrap();
-    // Teach the initiation set that x < 0.5 is outside it.
-    let init = agent.option_mut(slot).unwrap().initiation_mut();
-    let examples: Vec<(Vec<f64>, bool)> = (0..20)
-        .map(|i| {
-            let x = f64::from(i) / 19.0;
-            (vec![x], x >= 0.5)
-        })
-        .collect();
-    init.add_examples(&examples).unwrap();
-    assert!(!init.predict(&[0.1]).unwrap());
-    assert!(init.predict(&[0.9]).unwrap());
+    right_half_only(&mut agent, slot);
     // Despite its huge value the option is unavailable at 0.1, available at 0.9.
     assert!(matches!(
         agent.begin(&[0.1]).unwrap().choice,
@@ -248,15 +252,7 @@ fn off_policy_learning_outside_the_set_only_when_asked() {
         let slot = agent.add_option(goal_option(50, 10));
         // Never chosen, and its set is x ≥ 0.5.
         agent.admit(slot, -1e6).unwrap();
-        let examples: Vec<(Vec<f64>, bool)> = (0..20)
-            .map(|i| {
-                let x = f64::from(i) / 19.0;
-                (vec![x], x >= 0.5)
-            })
-            .collect();
-        let init = agent.option_mut(slot).unwrap().initiation_mut();
-        init.add_examples(&examples).unwrap();
-        assert!(!init.predict(&[0.1]).unwrap());
+        right_half_only(&mut agent, slot);
         let before = agent.option(slot).unwrap().policy().q().clone();
         // One primitive step from 0.1, outside the set.
         let d = agent.begin(&[0.1]).unwrap();

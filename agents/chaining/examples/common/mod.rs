@@ -1,0 +1,38 @@
+//! What the diagnostic examples share: their positional arguments and the experiment's run
+//! setup (table `simple`, Java rules, base seed 1, Table 3.1 defaults with a given b_max).
+
+use skillbus_chaining::ChainingConfig;
+use skillbus_learn::harness::run_seed;
+use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+
+/// Positional argument `i`, or `default`.
+pub fn arg(i: usize, default: u64) -> u64 {
+    std::env::args()
+        .nth(i)
+        .and_then(|a| a.parse().ok())
+        .unwrap_or(default)
+}
+
+/// Run `run` of `skillbus experiment pinball-chaining` with b_max = `b` (0: unbounded): its
+/// configuration, seed and table.
+pub fn chaining_run(
+    run: u64,
+    b: u64,
+) -> Result<(ChainingConfig, u64, Pinball), Box<dyn std::error::Error>> {
+    let mut cfg = ChainingConfig::pinball();
+    cfg.tree.max_branching = (b > 0).then_some(u32::try_from(b)?);
+    let seed = run_seed(1, run); // the experiment's default base seed
+    Ok((cfg, seed, table(seed)?))
+}
+
+/// The first Pinball instance under the Java rules, seeded.
+pub fn table(seed: u64) -> Result<Pinball, Box<dyn std::error::Error>> {
+    Ok(Pinball::new(
+        PinballConfig::resolve("simple")?,
+        PinballOptions {
+            rules: Rules::Java,
+            seed,
+            max_steps: None,
+        },
+    ))
+}
