@@ -331,6 +331,13 @@ mod tests {
         assert!(msg.starts_with("x.toml:3:"), "{msg}");
         assert!(msg.contains("branching"), "{msg}");
 
+        let unknown = "[option]\noff_policy = \"sometimes\"\n";
+        let msg = ChainingConfig::from_toml(unknown, "z.toml", ChainingConfig::default())
+            .unwrap_err()
+            .to_string();
+        assert!(msg.starts_with("z.toml:2:"), "{msg}");
+        assert!(msg.contains("everywhere"), "names the choices: {msg}");
+
         let typed = "[task]\norder = \"four\"\n";
         let msg = ChainingConfig::from_toml(typed, "y.toml", ChainingConfig::default())
             .unwrap_err()

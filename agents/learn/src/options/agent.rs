@@ -435,7 +435,8 @@ impl OptionAgent {
     }
 
     /// Evaluates every initiation classifier once at `state` (the new current state), the
-    /// effective sets, and the task action mask.
+    /// effective sets, whether each slot is clear of the sets it must not overlap, and the task
+    /// action mask.
     fn refresh_initiation(&mut self, state: &[f64]) -> Result<(), LearnError> {
         std::mem::swap(&mut self.init_before, &mut self.init_now);
         std::mem::swap(&mut self.clear_before, &mut self.clear_now);
