@@ -158,6 +158,10 @@ pub struct ChainingArgs {
     /// states it failed from (true, default) or let failures change nothing until then.
     #[arg(long)]
     pub init_early_negatives: Option<bool>,
+    /// Initiation classifier: the convergence test also needs a failed execution (default
+    /// false).
+    #[arg(long)]
+    pub init_converge_after_failure: Option<bool>,
     /// Initiation classifier: class weights.
     #[arg(long, value_enum)]
     pub weighting: Option<WeightingArg>,
@@ -204,6 +208,10 @@ impl ChainingArgs {
         set(&mut c.initiation.forget_failed, self.init_forget_failed);
         set(&mut c.initiation.trigger_window, self.init_trigger_window);
         set(&mut c.initiation.early_negatives, self.init_early_negatives);
+        set(
+            &mut c.initiation.converge_after_failure,
+            self.init_converge_after_failure,
+        );
         set(
             &mut c.option.initial_value,
             self.initial_value.map(Into::into),

@@ -5,7 +5,8 @@
 //! there, and the mean of Q(s, o) − max_a Q(s, a) over those decisions; and how close the ball
 //! came to the states it left for the goal while the goal option gestated (4-D distance, and the
 //! velocity distance where the position is within 0.05), and the steps taken under each option — the goal option's set before its
-//! first success. Ends with the tree.
+//! first success — and, for each set that converged, how many examples, executions and successes
+//! it had then. Ends with the tree.
 //!
 //! `cargo run --release -p skillbus-chaining --example chain_stall -- [RUN] [EPISODES]
 //! [MAX_BRANCHING] [EVERY]` (defaults 0, 250, 1, 25).
@@ -101,6 +102,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 "episode {e}: return {ret:.0}, steps {steps}, nearest pre-goal state {near:.3} \
                  (velocity {near_v:.3}), {changes:?}"
             );
+            for &n in &changes.converged {
+                let node = &agent.tree().nodes[n];
+                line.push_str(&format!(
+                    " | o{n} converged on {} examples ({} executions, {} successes)",
+                    agent.options().option(n)?.initiation().examples(),
+                    node.executions,
+                    node.successes
+                ));
+            }
             for (i, u) in uses.iter().enumerate().filter(|(_, u)| u.inside > 0) {
                 line.push_str(&format!(
                     " | o{i} inside {} chosen {} gap {:.0} steps {}",

@@ -601,7 +601,9 @@ impl ChainingAgent {
                     let change = classifier.weight_change();
                     classifier.mark();
                     let passed = test.record(change);
-                    if passed && self.tree.nodes[n].positives > 0 {
+                    let node = &self.tree.nodes[n];
+                    let failed = node.executions > node.successes;
+                    if passed && node.positives > 0 && (failed || !i.converge_after_failure) {
                         classifier.set_max_distance(Some(i.max_distance));
                         self.tree.nodes[n].stage = Stage::Converged {
                             episode: self.episode,

@@ -178,6 +178,9 @@ pub struct InitiationConfig {
     /// negative shrinks the seed's set around it); false: failures change nothing until the
     /// first success, so an option can fail from the same place again and again.
     pub early_negatives: bool,
+    /// The convergence test also needs a failed execution: a set that has only succeeded has
+    /// no learned boundary yet (default false).
+    pub converge_after_failure: bool,
     /// Class weights. Default [`Weighting::Balanced`]: the seed's wording (positives by f₊)
     /// amplifies the majority class, against its stated aim "to balance positive and negative
     /// examples"; on the first Pinball instance it also learned worse (see the README).
@@ -199,6 +202,7 @@ impl Default for InitiationConfig {
             forget_failed: true,
             trigger_window: 1,
             early_negatives: true,
+            converge_after_failure: false,
             weighting: Weighting::Balanced,
         }
     }
@@ -316,12 +320,13 @@ mod tests {
 
     #[test]
     fn toml_overrides_and_errors() {
-        let text =
-            "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\n";
+        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\n\n\
+             [initiation]\nconverge_after_failure = true\n";
         let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
         assert_eq!(c.tree.gestation, 4);
         assert_eq!(c.option.alpha, 0.001);
         assert_eq!(c.option.off_policy, OffPolicy::Everywhere);
+        assert!(c.initiation.converge_after_failure);
         assert_eq!(c.task.order, 5, "unset fields keep the base");
         assert_eq!(c.tree.max_skill_steps, 250);
 

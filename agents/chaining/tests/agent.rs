@@ -280,3 +280,48 @@ fn a_trigger_window_seeds_the_set_with_the_states_before_each_trigger() {
     assert_eq!(many.last(), one.last());
     assert!(many.windows(2).all(|p| p[0] != p[1]));
 }
+
+/// Over `episodes` episodes of seed `seed` at b_max = 1: how many sets converged, and how many
+/// of them had never failed an execution by then.
+fn convergences(after_failure: bool, seed: u64, episodes: usize) -> (usize, usize) {
+    let mut env = table("simple", seed);
+    let mut cfg = config();
+    cfg.tree.max_branching = Some(1);
+    cfg.initiation.converge_after_failure = after_failure;
+    // The goal option is then chosen where it is available (see
+    // `the_goal_option_starts_at_the_goal_reward_with_backups`).
+    cfg.option.initial_value = InitialValue::Backup;
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed).unwrap();
+    let (mut converged, mut unfailed) = (0, 0);
+    for _ in 0..episodes {
+        let r = agent.episode(&mut env, None, false).unwrap();
+        for &n in &r.changes.converged {
+            let node = &agent.tree().nodes[n];
+            converged += 1;
+            unfailed += usize::from(node.executions == node.successes);
+        }
+    }
+    (converged, unfailed)
+}
+
+#[test]
+fn a_set_converges_only_after_a_failure_when_asked() {
+    // By default a set that has only ever succeeded converges as soon as its weights settle
+    // (typically two episodes after admission, on a handful of positives); with the flag its
+    // convergence waits for a failed execution.
+    let (seeds, episodes) = (1..3u64, 60);
+    let without: Vec<_> = seeds
+        .clone()
+        .map(|s| convergences(false, s, episodes))
+        .collect();
+    assert!(
+        without.iter().any(|&(_, unfailed)| unfailed > 0),
+        "no set converged on successes alone: {without:?}"
+    );
+    let with: Vec<_> = seeds.map(|s| convergences(true, s, episodes)).collect();
+    assert!(with.iter().all(|&(_, unfailed)| unfailed == 0), "{with:?}");
+    assert!(
+        with.iter().any(|&(c, _)| c > 0),
+        "nothing converged: {with:?}"
+    );
+}
