@@ -5,6 +5,7 @@ mod agent;
 mod bench;
 mod bus_args;
 mod chaining_args;
+mod compare;
 mod cst;
 mod demo;
 mod experiment;
@@ -73,6 +74,8 @@ pub enum Command {
     Demo(demo::DemoCommand),
     /// Render the learning curves of every experiment result in a folder (PNG and SVG).
     Report(report::ReportArgs),
+    /// Welch tests, window by window, between two conditions' per-episode CSVs.
+    Compare(compare::CompareArgs),
 }
 
 /// Runs the parsed command line.
@@ -90,6 +93,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),
+        Command::Compare(a) => compare::run(a).map(|()| ExitCode::SUCCESS),
         Command::Demo(c) => demo::run(c).map(|()| ExitCode::SUCCESS),
     }
 }

@@ -10,22 +10,23 @@
 //! the run announced; `--given-options all` hands over the ones still learning too).
 
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError, LearnedOptions};
 use skillbus_learn::harness::{
-    Condition, EpisodeRecord, ExperimentResult, RunContext, run_experiment, splitmix64_mix, welch,
+    Condition, EpisodeRecord, ExperimentResult, RunContext, compare_windows, run_experiment,
+    splitmix64_mix,
 };
 use skillbus_learn::{FlatConfig, FlatLearner};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 use super::super::chaining_args::ChainingArgs;
+use super::super::compare::{TESTS_HEADER, test_line, test_row, write_file};
 use super::chaining_figures::{Sample, draw_sample};
 use super::chaining_trees::{TreeRow, write_trees};
 use super::{HarnessArgs, TableArgs, write_results};
@@ -295,47 +296,21 @@ pub(super) fn write_tests(
     dir: &Path,
 ) -> Result<std::path::PathBuf> {
     let path = dir.join("tests.csv");
-    let mut out = String::from("window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater\n");
+    let windows: Vec<_> = windows
+        .iter()
+        .filter(|&&(_, hi)| hi <= result.episodes)
+        .map(|&(lo, hi)| lo..hi)
+        .collect();
+    let mut out = String::from(TESTS_HEADER);
     for &(a, b) in pairs {
         let (Some(c), Some(base)) = (result.condition(a), result.condition(b)) else {
             continue;
         };
-        for &(lo, hi) in windows {
-            if hi > result.episodes || lo >= hi {
-                continue;
-            }
-            let (x, y) = (c.window_means(lo..hi), base.window_means(lo..hi));
-            let (sx, sy) = (c.window_stats(lo..hi), base.window_stats(lo..hi));
-            let w = welch(&x, &y);
-            println!(
-                "episodes {}-{hi}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}",
-                lo + 1,
-                sx.mean,
-                sx.sd,
-                sy.mean,
-                sy.sd,
-                w.t,
-                w.df,
-                w.p_greater
-            );
-            out.push_str(&format!(
-                "{}-{hi},{a},{b},{},{},{},{},{},{},{},{},{}\n",
-                lo + 1,
-                sx.n,
-                sy.n,
-                sx.mean,
-                sy.mean,
-                sx.sd,
-                sy.sd,
-                w.t,
-                w.df,
-                w.p_greater
-            ));
+        for t in compare_windows(c, base, &windows) {
+            println!("{}", test_line(a, b, &t));
+            out.push_str(&test_row(a, b, &t));
         }
     }
-    let mut f =
-        std::fs::File::create(&path).with_context(|| format!("writing {}", path.display()))?;
-    f.write_all(out.as_bytes())
-        .with_context(|| format!("writing {}", path.display()))?;
+    write_file(&path, &out)?;
     Ok(path)
 }

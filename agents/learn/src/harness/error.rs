@@ -68,4 +68,6 @@ pub enum HarnessError {
         column: &'static str,
         message: String,
     },
+    #[error("{}: {message}", path.display())]
+    Condition { path: PathBuf, message: String },
 }

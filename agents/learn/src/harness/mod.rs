@@ -29,6 +29,7 @@
 //! Unlike the algorithm modules of this crate, the harness does file I/O and draws a progress
 //! bar: that is its job. It never touches the bus.
 
+mod compare;
 mod error;
 pub mod format;
 mod learner;
@@ -41,6 +42,7 @@ mod tdist;
 mod welch;
 mod write;
 
+pub use compare::{WindowTest, compare_windows, read_condition};
 pub use error::HarnessError;
 pub use format::EpisodeRow;
 pub use learner::{BoxError, Condition, EpisodeRecord, FnLearner, Learner, RunContext};
