@@ -156,27 +156,8 @@ fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
     assert_eq!(summary.lines().count(), 1 + 3 * 4, "{summary}");
     let tests = std::fs::read_to_string(out.join("tests.csv")).unwrap();
     assert!(tests.starts_with("window,a,b,"), "{tests}");
-    // `skillbus compare` on the written CSVs reproduces the experiment's own test (the last
-    // ten episodes are all four here).
-    let again = dir.path().join("again.csv");
-    let args: Vec<String> = ["compare", "--windows", "1-4", "--out"]
-        .iter()
-        .map(|s| s.to_string())
-        .chain(
-            [again, out.join("chaining.csv"), out.join("flat.csv")]
-                .map(|p| p.display().to_string()),
-        )
-        .collect();
-    let mut c = Proc::spawn("compare", &args, &[]);
-    assert!(
-        c.wait_exit(Duration::from_secs(60)).success(),
-        "{}",
-        c.seen.join("\n")
-    );
-    let row = std::fs::read_to_string(dir.path().join("again.csv")).unwrap();
-    let row = row.lines().nth(1).unwrap().to_owned();
-    assert!(row.starts_with("1-4,chaining,flat,2,2,"), "{row}");
-    assert!(tests.lines().any(|l| l == row), "{row} not in\n{tests}");
+    // The last ten episodes are all four here.
+    compare_reproduces(&out, "chaining", "flat", "1-4", &tests);
     for fig in ["learning-curves.png", "trajectory.png"] {
         assert!(out.join(fig).metadata().unwrap().len() > 1000, "{fig}");
     }
@@ -185,6 +166,34 @@ fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
         "{:?}",
         p.seen
     );
+}
+
+/// `skillbus compare` on the per-episode CSVs of conditions `a` and `b` in `out` writes, for
+/// `window`, the same row as the experiment's own `tests` (the text of its `tests.csv`).
+fn compare_reproduces(out: &std::path::Path, a: &str, b: &str, window: &str, tests: &str) {
+    let again = out.join("again.csv");
+    let args: Vec<String> = ["compare", "--windows", window, "--out"]
+        .iter()
+        .map(|s| s.to_string())
+        .chain(
+            [
+                again.clone(),
+                out.join(format!("{a}.csv")),
+                out.join(format!("{b}.csv")),
+            ]
+            .map(|p| p.display().to_string()),
+        )
+        .collect();
+    let mut c = Proc::spawn("compare", &args, &[]);
+    assert!(
+        c.wait_exit(Duration::from_secs(60)).success(),
+        "{}",
+        c.seen.join("\n")
+    );
+    let row = std::fs::read_to_string(&again).unwrap();
+    let row = row.lines().nth(1).unwrap().to_owned();
+    assert!(row.starts_with(&format!("{window},{a},{b},2,2,")), "{row}");
+    assert!(tests.lines().any(|l| l == row), "{row} not in\n{tests}");
 }
 
 fn experiment_args(name: &str, extra: &[&str], out: &std::path::Path) -> Vec<String> {
@@ -567,27 +576,7 @@ fn pinball_cst_agents_experiment_writes_three_conditions_and_tests() {
     assert_eq!(summary.lines().count(), 1 + 3 * 2, "{summary}");
     let tests = std::fs::read_to_string(out.join("tests.csv")).unwrap();
     assert!(tests.starts_with("window,a,b,"), "{tests}");
-    // `skillbus compare` on the written CSVs reproduces the experiment's own test (the last
-    // ten episodes are all four here).
-    let again = dir.path().join("again.csv");
-    let args: Vec<String> = ["compare", "--windows", "1-4", "--out"]
-        .iter()
-        .map(|s| s.to_string())
-        .chain(
-            [again, out.join("chaining.csv"), out.join("flat.csv")]
-                .map(|p| p.display().to_string()),
-        )
-        .collect();
-    let mut c = Proc::spawn("compare", &args, &[]);
-    assert!(
-        c.wait_exit(Duration::from_secs(60)).success(),
-        "{}",
-        c.seen.join("\n")
-    );
-    let row = std::fs::read_to_string(dir.path().join("again.csv")).unwrap();
-    let row = row.lines().nth(1).unwrap().to_owned();
-    assert!(row.starts_with("1-4,chaining,flat,2,2,"), "{row}");
-    assert!(tests.lines().any(|l| l == row), "{row} not in\n{tests}");
+    compare_reproduces(&out, "cst", "chaining", "1-2", &tests);
     assert!(tests.contains("\n1-2,cst,chaining,2,2,"), "{tests}");
     assert!(out.join("learning-curves.png").metadata().unwrap().len() > 1000);
 }
