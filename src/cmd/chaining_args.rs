@@ -137,6 +137,10 @@ pub struct ChainingArgs {
     /// seed's wording) or from their one-step backups r + max Q(s', ·) (`backup`).
     #[arg(long, value_enum)]
     pub initial_value: Option<InitialValueArg>,
+    /// κ in (0, 1]: after a failed option execution the task's Q(s, o) moves at its start
+    /// state a fraction κ of the way to the execution's return; 0 (default): the task's α.
+    #[arg(long)]
+    pub option_failure_step: Option<f64>,
     /// Initiation classifier: keep training a set after it has converged (true, the seed's
     /// reading, default) or freeze it then (false).
     #[arg(long)]
@@ -217,6 +221,7 @@ impl ChainingArgs {
             self.initial_value.map(Into::into),
         );
         set(&mut c.initiation.weighting, self.weighting.map(Into::into));
+        set(&mut c.option.failure_step, self.option_failure_step);
         Ok(c)
     }
 }

@@ -145,6 +145,12 @@ impl ChainingAgent {
         let ActionSpace::Discrete { names } = &spec.actions else {
             return Err(ChainingError::NotDiscrete);
         };
+        let kappa = cfg.option.failure_step;
+        if !(0.0..=1.0).contains(&kappa) {
+            return Err(ChainingError::Parameter(format!(
+                "option failure_step = {kappa}: must be within [0, 1] (0: off)"
+            )));
+        }
         let actions = names.len();
         let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
         let mut seeds = ChaCha8Rng::seed_from_u64(seed);
@@ -156,6 +162,7 @@ impl ChainingAgent {
                 task,
                 OptionAgentConfig {
                     off_policy_everywhere: cfg.option.off_policy == OffPolicy::Everywhere,
+                    failure_step: (kappa > 0.0).then_some(kappa),
                     ..OptionAgentConfig::default()
                 },
             ),

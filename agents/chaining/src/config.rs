@@ -56,6 +56,10 @@ pub struct OptionConfig {
     pub initial_value: InitialValue,
     /// Which of the agent's transitions an option's policy learns from off-policy.
     pub off_policy: OffPolicy,
+    /// κ in (0, 1]: after a failed execution the task's Q(s, o) moves at the start state a
+    /// fraction κ of the way to the execution's return (a normalised step); 0: the task's α
+    /// (the seed).
+    pub failure_step: f64,
 }
 
 /// Which transitions (taken by the task policy or by another option) an option learns from.
@@ -98,6 +102,7 @@ impl Default for OptionConfig {
             completion_reward: 0.0,
             initial_value: InitialValue::Q,
             off_policy: OffPolicy::Set,
+            failure_step: 0.0,
         }
     }
 }
@@ -320,12 +325,13 @@ mod tests {
 
     #[test]
     fn toml_overrides_and_errors() {
-        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\n\n\
+        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\n\n\
              [initiation]\nconverge_after_failure = true\n";
         let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
         assert_eq!(c.tree.gestation, 4);
         assert_eq!(c.option.alpha, 0.001);
         assert_eq!(c.option.off_policy, OffPolicy::Everywhere);
+        assert_eq!(c.option.failure_step, 1.0);
         assert!(c.initiation.converge_after_failure);
         assert_eq!(c.task.order, 5, "unset fields keep the base");
         assert_eq!(c.tree.max_skill_steps, 250);

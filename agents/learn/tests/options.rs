@@ -159,6 +159,46 @@ fn failed_executions_are_reported_and_not_learned_from() {
 }
 
 #[test]
+fn a_failure_step_sets_the_task_value_at_the_failed_start_to_the_executions_return() {
+    // From x = 0 an option limited to 2 steps fails; the task then continues from x2.
+    let run = |failure_step: Option<f64>| {
+        let cfg = OptionAgentConfig {
+            failure_step,
+            ..OptionAgentConfig::default()
+        };
+        let mut agent = OptionAgent::new(task_agent(3), cfg);
+        let slot = agent.add_option(goal_option(2, 4));
+        let o_index = agent.admit(slot, 10.0).unwrap();
+        let d = agent.begin(&[0.0]).unwrap();
+        assert_eq!(d.choice, Choice::Option(slot));
+        let (r, x1, done) = env_step(0.0, d.action);
+        let o = agent.observe(r, &[x1], done).unwrap();
+        let (r, x2, done) = env_step(x1, o.next.unwrap().action);
+        let q2 = agent.task_values(&[x2]).unwrap();
+        let o = agent.observe(r, &[x2], done).unwrap();
+        assert_eq!(o.ended.unwrap().reason, EndReason::TimedOut);
+        let next = match o.next.unwrap().choice {
+            Choice::Primitive(p) => p as usize,
+            Choice::Option(_) => o_index,
+        };
+        let target = -2.0 + q2[next];
+        (agent.task_values(&[0.0]).unwrap()[o_index], target)
+    };
+    // κ = 1: the SMDP update lands exactly on r + Q(s', a') at the start state.
+    let (q, target) = run(Some(1.0));
+    assert!((q - target).abs() < 1e-9, "{q} vs {target}");
+    // κ = 0.5: halfway from the admission value 10.
+    let (q, target) = run(Some(0.5));
+    assert!(
+        (q - (10.0 + 0.5 * (target - 10.0))).abs() < 1e-9,
+        "{q} vs {target}"
+    );
+    // Without it the task's α moves it only part of the way.
+    let (q, target) = run(None);
+    assert!((q - target).abs() > 1.0 && q < 10.0, "{q} vs {target}");
+}
+
+#[test]
 fn initiation_sets_mask_the_options() {
     let mut agent = OptionAgent::new(task_agent(5), OptionAgentConfig::default());
     let slot = agent.add_option(goal_option(50, 6));

@@ -31,7 +31,7 @@ use super::intra::intra_option_update;
 use super::option::SkillOption;
 
 /// Behaviour switches.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OptionAgentConfig {
     /// Buffer the running option's own transitions and apply them only if the execution
     /// reaches its target (seed §3.3.1: "updates from unsuccessful on-policy trajectories"
@@ -46,6 +46,9 @@ pub struct OptionAgentConfig {
     /// learned from a small neighbourhood outwards, the seed's rule confines an option's
     /// policy to that neighbourhood.
     pub off_policy_everywhere: bool,
+    /// κ: the task's update of Q(s, o) after a failed execution moves it at the start state s
+    /// a fraction κ of the way to its target, whatever the task's α (not in the seed).
+    pub failure_step: Option<f64>,
 }
 
 impl Default for OptionAgentConfig {
@@ -54,6 +57,7 @@ impl Default for OptionAgentConfig {
             discard_failed_runs: true,
             intra_option_values: false,
             off_policy_everywhere: false,
+            failure_step: None,
         }
     }
 }
@@ -622,6 +626,9 @@ impl OptionAgent {
             Some((_, _, ret)) => (ret.reward(), ret.duration()),
             None => (reward, 1),
         };
+        if let (Some((EndReason::TimedOut, _, _)), Some(k)) = (&ended, self.cfg.failure_step) {
+            self.top.control_mut().normalize_next(k);
+        }
         let next_task = if terminal {
             self.top
                 .step_smdp(reward_task, duration, next_state, true, None)?

@@ -48,6 +48,9 @@ pub struct TdControl {
     q_next: Vec<f64>,
     rng: ChaCha8Rng,
     current: Option<Current>,
+    /// κ of the next update only: its step moves Q(s, a) a fraction κ of the way to the target
+    /// at s itself (δ scaled by κ / Σ α_i φ_i(s)²).
+    normalized: Option<f64>,
 }
 
 impl TdControl {
@@ -90,6 +93,7 @@ impl TdControl {
             q_next: vec![0.0; actions],
             rng: ChaCha8Rng::seed_from_u64(seed),
             current: None,
+            normalized: None,
         };
         t.set_alpha(cfg.alpha)?;
         Ok(t)
@@ -295,12 +299,13 @@ impl TdControl {
         if !reward.is_finite() {
             return Err(LearnError::NonFinite { what: "reward" });
         }
+        let scale = self.take_scale();
         let q_sa = match cur.q_sa {
             Some(v) => v,
             None => self.q.value(cur.action, &self.phi),
         };
         if terminal {
-            let delta = reward - q_sa;
+            let delta = scale * (reward - q_sa);
             self.traces.update_terminal(self.q.as_mut_slice(), delta);
             self.current = None;
             return Ok(None);
@@ -313,7 +318,7 @@ impl TdControl {
             Method::WatkinsQ => c.max,
         };
         let gamma_tau = discount(self.cfg.gamma, duration);
-        let delta = reward + gamma_tau * target - q_sa;
+        let delta = scale * (reward + gamma_tau * target - q_sa);
         let decay = if self.cfg.method == Method::WatkinsQ && !c.greedy {
             0.0
         } else {
@@ -337,6 +342,29 @@ impl TdControl {
             q_sa: Some(q_new),
         });
         Ok(Some(c.action))
+    }
+
+    /// Makes the next [`step`](Self::step) move Q(s, a) at s a fraction `kappa` of the way
+    /// to its target, whatever α is: δ is scaled by κ / Σ α_i φ_i(s)². Exact when the trace
+    /// holds s alone (λ = 0, or an action taken once since the traces were cleared, as an
+    /// option execution is); with older states in the trace they move too.
+    pub fn normalize_next(&mut self, kappa: f64) {
+        self.normalized = Some(kappa);
+    }
+
+    fn take_scale(&mut self) -> f64 {
+        match self.normalized.take() {
+            None => 1.0,
+            Some(kappa) => {
+                let norm: f64 = self
+                    .steps
+                    .iter()
+                    .zip(&self.phi)
+                    .map(|(a, p)| a * p * p)
+                    .sum();
+                if norm > 0.0 { kappa / norm } else { 1.0 }
+            }
+        }
     }
 
     /// Abandons the running episode (traces are cleared at the next `begin`).

@@ -323,3 +323,23 @@ fn long_runs_through_scale_renormalisation_match_the_textbook() {
         }
     }
 }
+
+#[test]
+fn a_normalised_step_moves_the_value_at_s_a_fraction_kappa_of_the_way() {
+    // α = 0.01 with scales (1, 0.5): Σ α_i φ_i² at φ = (1, 1) is 0.015.
+    let mut t = learner(TdConfig::sarsa(0.01, 1.0, 0.0, 0.0));
+    t.next_features_mut().copy_from_slice(&[1.0, 1.0]);
+    assert_eq!(t.begin(Some(&[true, false])).unwrap(), 0);
+    t.next_features_mut().copy_from_slice(&[0.0, 1.0]);
+    t.normalize_next(0.5);
+    // r = 10 over τ = 3 into φ = (0, 1), next action 1 (Q = 0): δ = 10, halfway is 5.
+    assert_eq!(
+        t.step(10.0, 3, false, Some(&[false, true])).unwrap(),
+        Some(1)
+    );
+    let q = |t: &TdControl, a: usize, phi: &[f64]| t.q().value(a, phi);
+    assert!((q(&t, 0, &[1.0, 1.0]) - 5.0).abs() < 1e-12);
+    // Only that one update: the next moves by α again (δ = 1 at φ = (0, 1): Σ α_i φ_i² = 0.005).
+    assert_eq!(t.step(1.0, 1, true, None).unwrap(), None);
+    assert!((q(&t, 1, &[0.0, 1.0]) - 0.005).abs() < 1e-12);
+}
