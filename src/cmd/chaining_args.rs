@@ -141,6 +141,10 @@ pub struct ChainingArgs {
     /// state a fraction κ of the way to the execution's return; 0 (default): the task's α.
     #[arg(long)]
     pub option_failure_step: Option<f64>,
+    /// κ in (0, 1] after a successful option execution, as `--option-failure-step`; 0
+    /// (default): the task's α.
+    #[arg(long)]
+    pub option_success_step: Option<f64>,
     /// Initiation classifier: keep training a set after it has converged (true, the seed's
     /// reading, default) or freeze it then (false).
     #[arg(long)]
@@ -222,6 +226,7 @@ impl ChainingArgs {
         );
         set(&mut c.initiation.weighting, self.weighting.map(Into::into));
         set(&mut c.option.failure_step, self.option_failure_step);
+        set(&mut c.option.success_step, self.option_success_step);
         Ok(c)
     }
 }

@@ -145,12 +145,17 @@ impl ChainingAgent {
         let ActionSpace::Discrete { names } = &spec.actions else {
             return Err(ChainingError::NotDiscrete);
         };
-        let kappa = cfg.option.failure_step;
-        if !(0.0..=1.0).contains(&kappa) {
-            return Err(ChainingError::Parameter(format!(
-                "option failure_step = {kappa}: must be within [0, 1] (0: off)"
-            )));
-        }
+        let step = |name: &str, kappa: f64| {
+            if (0.0..=1.0).contains(&kappa) {
+                Ok((kappa > 0.0).then_some(kappa))
+            } else {
+                Err(ChainingError::Parameter(format!(
+                    "option {name} = {kappa}: must be within [0, 1] (0: off)"
+                )))
+            }
+        };
+        let failure_step = step("failure_step", cfg.option.failure_step)?;
+        let success_step = step("success_step", cfg.option.success_step)?;
         let actions = names.len();
         let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
         let mut seeds = ChaCha8Rng::seed_from_u64(seed);
@@ -162,7 +167,8 @@ impl ChainingAgent {
                 task,
                 OptionAgentConfig {
                     off_policy_everywhere: cfg.option.off_policy == OffPolicy::Everywhere,
-                    failure_step: (kappa > 0.0).then_some(kappa),
+                    failure_step,
+                    success_step,
                     ..OptionAgentConfig::default()
                 },
             ),

@@ -60,6 +60,8 @@ pub struct OptionConfig {
     /// fraction κ of the way to the execution's return (a normalised step); 0: the task's α
     /// (the seed).
     pub failure_step: f64,
+    /// The same after a successful execution (0: off, the seed).
+    pub success_step: f64,
 }
 
 /// Which transitions (taken by the task policy or by another option) an option learns from.
@@ -103,6 +105,7 @@ impl Default for OptionConfig {
             initial_value: InitialValue::Q,
             off_policy: OffPolicy::Set,
             failure_step: 0.0,
+            success_step: 0.0,
         }
     }
 }
@@ -325,13 +328,14 @@ mod tests {
 
     #[test]
     fn toml_overrides_and_errors() {
-        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\n\n\
+        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\nsuccess_step = 0.5\n\n\
              [initiation]\nconverge_after_failure = true\n";
         let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
         assert_eq!(c.tree.gestation, 4);
         assert_eq!(c.option.alpha, 0.001);
         assert_eq!(c.option.off_policy, OffPolicy::Everywhere);
         assert_eq!(c.option.failure_step, 1.0);
+        assert_eq!(c.option.success_step, 0.5);
         assert!(c.initiation.converge_after_failure);
         assert_eq!(c.task.order, 5, "unset fields keep the base");
         assert_eq!(c.tree.max_skill_steps, 250);

@@ -327,17 +327,26 @@ fn a_set_converges_only_after_a_failure_when_asked() {
 }
 
 #[test]
-fn a_failure_step_outside_zero_to_one_is_refused() {
+fn a_failure_or_success_step_outside_zero_to_one_is_refused() {
     let env = table("simple", 1);
     for bad in [1.5, -0.1, f64::NAN] {
-        let mut cfg = config();
-        cfg.option.failure_step = bad;
-        let Err(err) = ChainingAgent::new(env.spec(), cfg, 1) else {
-            panic!("failure_step = {bad} was accepted");
-        };
-        assert!(err.to_string().contains("failure_step"), "{err}");
+        for success in [false, true] {
+            let mut cfg = config();
+            let name = if success {
+                cfg.option.success_step = bad;
+                "success_step"
+            } else {
+                cfg.option.failure_step = bad;
+                "failure_step"
+            };
+            let Err(err) = ChainingAgent::new(env.spec(), cfg, 1) else {
+                panic!("{name} = {bad} was accepted");
+            };
+            assert!(err.to_string().contains(name), "{err}");
+        }
     }
     let mut cfg = config();
     cfg.option.failure_step = 1.0;
+    cfg.option.success_step = 1.0;
     assert!(ChainingAgent::new(env.spec(), cfg, 1).is_ok());
 }

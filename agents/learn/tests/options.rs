@@ -199,6 +199,38 @@ fn a_failure_step_sets_the_task_value_at_the_failed_start_to_the_executions_retu
 }
 
 #[test]
+fn a_success_step_sets_the_task_value_at_the_start_to_the_executions_return() {
+    let cfg = OptionAgentConfig {
+        success_step: Some(1.0),
+        ..OptionAgentConfig::default()
+    };
+    let mut agent = OptionAgent::new(task_agent(1), cfg);
+    let slot = agent.add_option(goal_option(50, 2));
+    // Gestation teaches the option to go right.
+    for e in 0..30 {
+        episode(&mut agent, 0.1 * f64::from(e % 9));
+    }
+    let o_index = agent.admit(slot, 5.0).unwrap();
+    let d = agent.begin(&[0.0]).unwrap();
+    assert_eq!(d.choice, Choice::Option(slot));
+    let mut x = 0.0;
+    let mut action = d.action;
+    let end = loop {
+        let (r, next, done) = env_step(x, action);
+        let o = agent.observe(r, &[next], done).unwrap();
+        if let Some(end) = o.ended {
+            break end;
+        }
+        x = next;
+        action = o.next.unwrap().action;
+    };
+    assert!(end.succeeded());
+    // The goal ends the episode: the target is the execution's return alone.
+    let q = agent.task_values(&[0.0]).unwrap()[o_index];
+    assert!((q - end.reward).abs() < 1e-9, "{q} vs {}", end.reward);
+}
+
+#[test]
 fn initiation_sets_mask_the_options() {
     let mut agent = OptionAgent::new(task_agent(5), OptionAgentConfig::default());
     let slot = agent.add_option(goal_option(50, 6));

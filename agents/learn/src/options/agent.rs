@@ -49,6 +49,8 @@ pub struct OptionAgentConfig {
     /// κ: the task's update of Q(s, o) after a failed execution moves it at the start state s
     /// a fraction κ of the way to its target, whatever the task's α (not in the seed).
     pub failure_step: Option<f64>,
+    /// The same after a successful execution (not in the seed).
+    pub success_step: Option<f64>,
 }
 
 impl Default for OptionAgentConfig {
@@ -58,6 +60,7 @@ impl Default for OptionAgentConfig {
             intra_option_values: false,
             off_policy_everywhere: false,
             failure_step: None,
+            success_step: None,
         }
     }
 }
@@ -626,7 +629,12 @@ impl OptionAgent {
             Some((_, _, ret)) => (ret.reward(), ret.duration()),
             None => (reward, 1),
         };
-        if let (Some((EndReason::TimedOut, _, _)), Some(k)) = (&ended, self.cfg.failure_step) {
+        let kappa = match &ended {
+            Some((EndReason::TimedOut, _, _)) => self.cfg.failure_step,
+            Some((EndReason::Triggered, _, _)) => self.cfg.success_step,
+            None => None,
+        };
+        if let Some(k) = kappa {
             self.top.control_mut().normalize_next(k);
         }
         let next_task = if terminal {
