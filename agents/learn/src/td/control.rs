@@ -370,5 +370,6 @@ impl TdControl {
     /// Abandons the running episode (traces are cleared at the next `begin`).
     pub fn end_episode(&mut self) {
         self.current = None;
+        self.normalized = None;
     }
 }
