@@ -1,6 +1,6 @@
 //! `skillbus compare A.csv B.csv`: Welch tests, window by window, that condition A's runs
 //! return more than condition B's, from two per-episode CSVs of any experiments (each run's
-//! mean return over a window is one sample). The experiments' own `tests.csv` are written by
+//! mean return over a window is one sample), and paired t-tests when both ran on the same seeds. The experiments' own `tests.csv` are written by
 //! the same code.
 
 use std::ops::Range;
@@ -84,12 +84,18 @@ fn parse_window(w: &str) -> Result<Range<usize>> {
 }
 
 /// The header of `tests.csv`.
-pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater\n";
+pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater,pairs,mean_diff,paired_t,paired_p_a_greater\n";
 
 /// One comparison as a printed line.
 pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
+    let paired = t.paired.map_or(String::new(), |p| {
+        format!(
+            "; paired over {} seeds: difference {:.0} (sd {:.0}), t = {:.2}, one-sided p = {:.2e}",
+            p.n, p.mean_diff, p.sd_diff, p.t, p.p_greater
+        )
+    });
     format!(
-        "episodes {}-{}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}",
+        "episodes {}-{}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}{paired}",
         t.window.start + 1,
         t.window.end,
         t.a.mean,
@@ -102,10 +108,13 @@ pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
     )
 }
 
-/// One comparison as a `tests.csv` row.
+/// One comparison as a `tests.csv` row (the paired columns empty when the seeds differ).
 pub fn test_row(a: &str, b: &str, t: &WindowTest) -> String {
+    let paired = t.paired.map_or(",,,".to_owned(), |p| {
+        format!("{},{},{},{}", p.n, p.mean_diff, p.t, p.p_greater)
+    });
     format!(
-        "{}-{},{a},{b},{},{},{},{},{},{},{},{},{}\n",
+        "{}-{},{a},{b},{},{},{},{},{},{},{},{},{},{paired}\n",
         t.window.start + 1,
         t.window.end,
         t.a.n,

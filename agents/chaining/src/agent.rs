@@ -25,6 +25,10 @@ use crate::error::ChainingError;
 use crate::initiation::ChainInitiation;
 use crate::tree::{SkillNode, SkillTree, Stage, Target, TargetEvent};
 
+/// The ChaCha stream (of the run's seed) the options' own seeds come from; the task learner
+/// draws from stream 0.
+const OPTION_STREAM: u64 = 1;
+
 /// What changed in the tree at the end of an episode.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct TreeChanges {
@@ -158,8 +162,12 @@ impl ChainingAgent {
         let success_step = step("success_step", cfg.option.success_step)?;
         let actions = names.len();
         let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
+        // The task learner takes the seed itself, so that until its first option is admitted
+        // the agent is exactly the flat learner with the same seed (common random numbers
+        // across the conditions of an experiment); the options draw from a stream of their own.
+        let task = task_agent(&cfg, bounds.clone(), actions, seed)?;
         let mut seeds = ChaCha8Rng::seed_from_u64(seed);
-        let task = task_agent(&cfg, bounds.clone(), actions, seeds.next_u64())?;
+        seeds.set_stream(OPTION_STREAM);
         let option_abstraction = crate::given::option_abstraction(&bounds, &cfg);
         AbstractionMap::new(&option_abstraction, bounds.len(), actions)?;
         Ok(ChainingAgent {

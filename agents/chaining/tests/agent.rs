@@ -5,6 +5,7 @@
 
 use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, InitialValue, Stage, Target};
+use skillbus_learn::{FlatConfig, FlatLearner};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 
 fn table(name: &str, seed: u64) -> Pinball {
@@ -130,6 +131,54 @@ fn the_tree_keeps_its_rules() {
     }
 }
 
+/// The flat learner with the chaining agent's task settings.
+fn flat_like(cfg: &ChainingConfig) -> FlatConfig {
+    FlatConfig {
+        order: cfg.task.order,
+        alpha: cfg.task.alpha,
+        gamma: cfg.task.gamma,
+        lambda: cfg.task.lambda,
+        epsilon: cfg.task.epsilon,
+        max_steps: cfg.task.max_steps,
+        ..FlatConfig::pinball()
+    }
+}
+
+#[test]
+fn until_its_first_option_is_admitted_the_agent_is_the_flat_learner_with_its_seed() {
+    let cfg = config();
+    for seed in [2, 3, 4, 6] {
+        let (mut env_c, mut env_f) = (table("simple", seed), table("simple", seed));
+        let mut agent = ChainingAgent::new(env_c.spec(), cfg, seed).unwrap();
+        let mut flat = FlatLearner::new(env_f.spec(), flat_like(&cfg), seed).unwrap();
+        let mut same = 0;
+        loop {
+            let c = agent.episode(&mut env_c, None, false).unwrap();
+            let f = flat.episode(&mut env_f, None).unwrap();
+            assert_eq!(
+                (c.record.ret, c.record.steps),
+                (f.ret, f.steps),
+                "seed {seed}, episode {same}"
+            );
+            same += 1;
+            if !c.changes.admitted.is_empty() {
+                break;
+            }
+            assert!(same < 60, "seed {seed}: no option admitted in 60 episodes");
+        }
+        // The goal option is created in some episode and gestates g whole episodes after it.
+        assert!(same > cfg.tree.gestation as usize, "seed {seed}: {same}");
+        // From then on it is not: the first episode that executes an option differs.
+        let used = (0..40).find_map(|_| {
+            let c = agent.episode(&mut env_c, None, false).unwrap();
+            let f = flat.episode(&mut env_f, None).unwrap();
+            (!c.record.options_used.is_empty())
+                .then_some((c.record.ret, c.record.steps) != (f.ret, f.steps))
+        });
+        assert_eq!(used, Some(true), "seed {seed}");
+    }
+}
+
 #[test]
 fn runs_are_reproducible_from_the_seed() {
     let go = |seed| {
@@ -143,8 +192,8 @@ fn runs_are_reproducible_from_the_seed() {
 
 #[test]
 fn given_options_are_used_but_not_added_to() {
-    let mut env = table("simple", 1);
-    let mut agent = ChainingAgent::new(env.spec(), config(), 1).unwrap();
+    let mut env = table("simple", 5);
+    let mut agent = ChainingAgent::new(env.spec(), config(), 5).unwrap();
     run(&mut agent, &mut env, 60);
     let nodes = agent.tree().nodes.len();
     let admitted: Vec<usize> = (0..nodes)

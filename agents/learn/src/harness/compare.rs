@@ -1,5 +1,6 @@
 //! Comparing two conditions window by window: each run's mean return over a window of episodes
-//! is one sample, and Welch's test asks whether the first condition's mean is the larger. Works
+//! is one sample, and Welch's test asks whether the first condition's mean is the larger; when
+//! both ran on the same seeds, a paired t-test over the runs' differences asks the same. Works
 //! on results in memory and on per-episode CSVs read back, so conditions from different
 //! experiments (say a probe's chaining agents against a baseline's flat agents with the same
 //! seeds) can be compared.
@@ -10,6 +11,7 @@ use std::path::Path;
 
 use super::error::HarnessError;
 use super::learner::EpisodeRecord;
+use super::paired::{PairedTest, paired};
 use super::read::read_episodes;
 use super::run::{ConditionResult, RunResult};
 use super::summary::Stats;
@@ -25,6 +27,9 @@ pub struct WindowTest {
     pub b: Stats,
     /// "a > b" (one-sided p in `p_greater`).
     pub test: WelchTest,
+    /// The same, paired run by run, when the two conditions ran on the same seeds (the runs
+    /// with equal run numbers have equal seeds; at least two of them).
+    pub paired: Option<PairedTest>,
 }
 
 /// Welch tests of `a` against `b` over each window; windows that are empty or in which either
@@ -48,9 +53,33 @@ pub fn compare_windows(
                 a: a.window_stats(w.clone()),
                 b: b.window_stats(w.clone()),
                 test: welch(&x, &y),
+                paired: same_seeds(a, b).and_then(|runs| {
+                    let pairs: Vec<(f64, f64)> = runs
+                        .iter()
+                        .filter_map(|&(i, j)| {
+                            Some((a.runs[i].window_mean(w)?, b.runs[j].window_mean(w)?))
+                        })
+                        .collect();
+                    paired(&pairs)
+                }),
             })
         })
         .collect()
+}
+
+/// The runs of `a` and `b` (indices into their `runs`) with the same run number, when every
+/// such pair has the same seed; `None` when one does not (different seeds: nothing to pair).
+fn same_seeds(a: &ConditionResult, b: &ConditionResult) -> Option<Vec<(usize, usize)>> {
+    let mut out = Vec::new();
+    for (i, r) in a.runs.iter().enumerate() {
+        if let Some(j) = b.runs.iter().position(|s| s.run == r.run) {
+            if b.runs[j].seed != r.seed {
+                return None;
+            }
+            out.push((i, j));
+        }
+    }
+    Some(out)
 }
 
 /// Reads one condition back from its per-episode CSV (`DIR/<condition>.csv`).
@@ -143,6 +172,32 @@ mod tests {
         assert_eq!(late.test, welch(&[11.0, 12.0, 13.0], &[1.5, 2.5, 3.5]));
         assert!(late.test.p_greater < 1e-3);
         assert!(tests[0].test.p_greater > 0.2, "{:?}", tests[0]);
+    }
+
+    #[test]
+    fn runs_on_the_same_seeds_are_also_tested_in_pairs() {
+        // b is a's runs less a consistent 1 with a run-to-run spread of 100s: paired, clear.
+        let a = condition("a", &[&[100.0], &[301.0], &[2.0], &[700.0]]);
+        let b = condition("b", &[&[99.5], &[300.0], &[0.5], &[699.0]]);
+        let t = &compare_windows(&a, &b, &[0..1])[0];
+        assert!(t.test.p_greater > 0.4, "{t:?}");
+        let p = t.paired.unwrap();
+        assert_eq!(p.n, 4);
+        assert!(
+            (p.mean_diff - 1.0).abs() < 1e-12 && p.p_greater < 0.01,
+            "{p:?}"
+        );
+        let mut other = b.clone();
+        other.runs[2].seed = 99;
+        assert_eq!(
+            compare_windows(&a, &other, &[0..1])[0].paired,
+            None,
+            "seeds differ"
+        );
+        // Runs only one condition has are left out of the pairs.
+        let mut fewer = b.clone();
+        fewer.runs.truncate(3);
+        assert_eq!(compare_windows(&a, &fewer, &[0..1])[0].paired.unwrap().n, 3);
     }
 
     #[test]

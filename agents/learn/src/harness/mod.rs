@@ -33,6 +33,7 @@ mod compare;
 mod error;
 pub mod format;
 mod learner;
+mod paired;
 mod progress;
 mod read;
 mod run;
@@ -46,6 +47,7 @@ pub use compare::{WindowTest, compare_windows, read_condition};
 pub use error::HarnessError;
 pub use format::EpisodeRow;
 pub use learner::{BoxError, Condition, EpisodeRecord, FnLearner, Learner, RunContext};
+pub use paired::{PairedTest, paired};
 pub use progress::Progress;
 pub use read::{is_summary_csv, read_episodes, read_summary};
 pub use run::{

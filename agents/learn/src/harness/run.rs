@@ -82,6 +82,17 @@ pub struct RunResult {
     pub episodes: Vec<EpisodeRecord>,
 }
 
+impl RunResult {
+    /// The mean return over the episodes `window` (those the run has), `None` if it has none.
+    #[must_use]
+    pub fn window_mean(&self, window: &Range<usize>) -> Option<f64> {
+        let eps = self
+            .episodes
+            .get(window.start..window.end.min(self.episodes.len()))?;
+        (!eps.is_empty()).then(|| eps.iter().map(|x| x.ret).sum::<f64>() / eps.len() as f64)
+    }
+}
+
 /// All runs of one condition, in run order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ConditionResult {
@@ -124,12 +135,7 @@ impl ConditionResult {
     pub fn window_means(&self, window: Range<usize>) -> Vec<f64> {
         self.runs
             .iter()
-            .filter_map(|r| {
-                let eps = r
-                    .episodes
-                    .get(window.start..window.end.min(r.episodes.len()))?;
-                (!eps.is_empty()).then(|| eps.iter().map(|x| x.ret).sum::<f64>() / eps.len() as f64)
-            })
+            .filter_map(|r| r.window_mean(&window))
             .collect()
     }
 
