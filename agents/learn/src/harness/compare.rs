@@ -179,7 +179,8 @@ mod tests {
         // b is a's runs less a consistent 1 with a run-to-run spread of 100s: paired, clear.
         let a = condition("a", &[&[100.0], &[301.0], &[2.0], &[700.0]]);
         let b = condition("b", &[&[99.5], &[300.0], &[0.5], &[699.0]]);
-        let t = &compare_windows(&a, &b, &[0..1])[0];
+        let first = [0..1, 0..0];
+        let t = &compare_windows(&a, &b, &first)[0];
         assert!(t.test.p_greater > 0.4, "{t:?}");
         let p = t.paired.unwrap();
         assert_eq!(p.n, 4);
@@ -190,14 +191,14 @@ mod tests {
         let mut other = b.clone();
         other.runs[2].seed = 99;
         assert_eq!(
-            compare_windows(&a, &other, &[0..1])[0].paired,
+            compare_windows(&a, &other, &first)[0].paired,
             None,
             "seeds differ"
         );
         // Runs only one condition has are left out of the pairs.
         let mut fewer = b.clone();
         fewer.runs.truncate(3);
-        assert_eq!(compare_windows(&a, &fewer, &[0..1])[0].paired.unwrap().n, 3);
+        assert_eq!(compare_windows(&a, &fewer, &first)[0].paired.unwrap().n, 3);
     }
 
     #[test]
