@@ -74,7 +74,8 @@ pub enum Command {
     Demo(demo::DemoCommand),
     /// Render the learning curves of every experiment result in a folder (PNG and SVG).
     Report(report::ReportArgs),
-    /// Welch tests, window by window, between two conditions' per-episode CSVs.
+    /// Welch tests, window by window, between two conditions' per-episode CSVs (and paired
+    /// t-tests when their runs share seeds).
     Compare(compare::CompareArgs),
 }
 
