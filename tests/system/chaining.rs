@@ -14,7 +14,7 @@ use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 use crate::support::{Hub, WAIT};
 
 const EPISODES: u64 = 15;
-const SEED: u64 = 24;
+const SEED: u64 = 67;
 
 /// The same agent in process: Pinball seeded 0 (the sim's default), reset k with SEED + k.
 fn in_process() -> Vec<(f64, u64)> {

@@ -1,5 +1,6 @@
 //! What the diagnostic examples share: their positional arguments and the experiment's run
-//! setup (table `simple`, Java rules, base seed 1, Table 3.1 defaults with a given b_max).
+//! setup (table `simple`, Java rules, base seed 1, Table 3.1 defaults or a TOML file, with a
+//! given b_max).
 
 use skillbus_chaining::ChainingConfig;
 use skillbus_learn::harness::run_seed;
@@ -14,12 +15,17 @@ pub fn arg(i: usize, default: u64) -> u64 {
 }
 
 /// Run `run` of `skillbus experiment pinball-chaining` with b_max = `b` (0: unbounded): its
-/// configuration, seed and table.
+/// configuration, seed and table. The environment variable `CHAINING_CONFIG` names a TOML file
+/// (the experiment's `--chaining-config`) whose settings replace Table 3.1's first.
 pub fn chaining_run(
     run: u64,
     b: u64,
 ) -> Result<(ChainingConfig, u64, Pinball), Box<dyn std::error::Error>> {
     let mut cfg = ChainingConfig::pinball();
+    if let Ok(path) = std::env::var("CHAINING_CONFIG") {
+        let text = std::fs::read_to_string(&path)?;
+        cfg = ChainingConfig::from_toml(&text, &path, cfg)?;
+    }
     cfg.tree.max_branching = (b > 0).then_some(u32::try_from(b)?);
     let seed = run_seed(1, run); // the experiment's default base seed
     Ok((cfg, seed, table(seed)?))
