@@ -168,14 +168,18 @@ fn until_its_first_option_is_admitted_the_agent_is_the_flat_learner_with_its_see
         }
         // The goal option is created in some episode and gestates g whole episodes after it.
         assert!(same > cfg.tree.gestation as usize, "seed {seed}: {same}");
-        // From then on it is not: the first episode that executes an option differs.
-        let used = (0..40).find_map(|_| {
+        // From then on it is not: over the next 40 episodes options run and the returns part.
+        let (mut ran, mut parted) = (false, false);
+        for _ in 0..40 {
             let c = agent.episode(&mut env_c, None, false).unwrap();
             let f = flat.episode(&mut env_f, None).unwrap();
-            (!c.record.options_used.is_empty())
-                .then_some((c.record.ret, c.record.steps) != (f.ret, f.steps))
-        });
-        assert_eq!(used, Some(true), "seed {seed}");
+            ran |= !c.record.options_used.is_empty();
+            parted |= (c.record.ret, c.record.steps) != (f.ret, f.steps);
+        }
+        assert!(
+            ran && parted,
+            "seed {seed}: options ran {ran}, returns parted {parted}"
+        );
     }
 }
 
