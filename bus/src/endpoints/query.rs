@@ -30,6 +30,33 @@ impl Bus {
         first_reply(&handler, selector, &encoding_of::<Resp>(), start, timeout)
     }
 
+    /// [`get`](Self::get), asked again every 50 ms while nothing answers, for up to `wait` in
+    /// all (each try times out after at most `timeout`): for a responder that may still be
+    /// starting, or that this session has not discovered yet. After `wait` it is
+    /// [`BusError::NoResponder`]; a remote or decoding error ends it at once.
+    pub fn get_waiting<Resp: Message>(
+        &self,
+        selector: &str,
+        wait: Duration,
+        timeout: Duration,
+    ) -> Result<Resp, BusError> {
+        let deadline = Instant::now() + wait;
+        loop {
+            let left = deadline.saturating_duration_since(Instant::now());
+            match self.get::<Resp>(selector, left.clamp(Duration::from_millis(50), timeout)) {
+                Err(BusError::NoResponder { .. } | BusError::Timeout { .. })
+                    if Instant::now() < deadline =>
+                {
+                    std::thread::sleep(Duration::from_millis(50).min(left));
+                }
+                Err(BusError::NoResponder { key } | BusError::Timeout { key, .. }) => {
+                    return Err(BusError::NoResponder { key });
+                }
+                other => return other,
+            }
+        }
+    }
+
     /// Sends `body` to `selector` and returns the first reply.
     pub fn query<Req: Message, Resp: Message>(
         &self,
@@ -342,5 +369,57 @@ mod tests {
             start.elapsed()
         );
         assert!(err.to_string().contains("test/nobody"), "{err}");
+
+        // Waiting: nobody for the whole wait is NoResponder after it, not before.
+        let start = Instant::now();
+        let err = client
+            .get_waiting::<String>(
+                &format!("{base}/nobody"),
+                Duration::from_millis(300),
+                Duration::from_secs(1),
+            )
+            .unwrap_err();
+        assert!(matches!(err, BusError::NoResponder { .. }), "{err}");
+        assert!(start.elapsed() >= Duration::from_millis(300));
+        assert!(
+            start.elapsed() < Duration::from_secs(2),
+            "{:?}",
+            start.elapsed()
+        );
+        // A responder that appears while the client waits is answered.
+        let late = format!("{base}/late");
+        let appear = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(400));
+            server
+                .serve(late, |_req: crate::endpoints::Request<String>| {
+                    Ok("here".to_owned())
+                })
+                .map(|q| (server, q))
+        });
+        let got = client
+            .get_waiting::<String>(
+                &format!("{base}/late"),
+                Duration::from_secs(10),
+                Duration::from_secs(1),
+            )
+            .unwrap();
+        assert_eq!(got, "here");
+        assert!(start.elapsed() >= Duration::from_millis(300));
+        let _kept = appear.join().unwrap().unwrap();
+        // A remote error ends the wait at once.
+        let start = Instant::now();
+        let err = client
+            .get_waiting::<String>(
+                &format!("{base}/failing"),
+                Duration::from_secs(5),
+                Duration::from_secs(1),
+            )
+            .unwrap_err();
+        assert!(matches!(err, BusError::Remote { .. }), "{err}");
+        assert!(
+            start.elapsed() < Duration::from_secs(2),
+            "{:?}",
+            start.elapsed()
+        );
     }
 }

@@ -1,6 +1,6 @@
 //! `RemoteEnv`: an [`Env`] whose simulator runs in another process, reached over the bus.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use super::{Env, EnvError};
 use crate::BusError;
@@ -35,22 +35,7 @@ impl RemoteEnv {
     ) -> Result<RemoteEnv, BusError> {
         let keys = bus.keys();
         let spec_key = keys.sim_spec(name);
-        let deadline = Instant::now() + wait;
-        let spec = loop {
-            let left = deadline.saturating_duration_since(Instant::now());
-            match bus.get::<EnvSpec>(&spec_key, left.clamp(Duration::from_millis(50), timeout)) {
-                Ok(spec) => break spec,
-                Err(BusError::NoResponder { .. } | BusError::Timeout { .. })
-                    if Instant::now() < deadline =>
-                {
-                    std::thread::sleep(Duration::from_millis(50).min(left));
-                }
-                Err(BusError::NoResponder { key } | BusError::Timeout { key, .. }) => {
-                    return Err(BusError::NoResponder { key });
-                }
-                Err(e) => return Err(e),
-            }
-        };
+        let spec = bus.get_waiting::<EnvSpec>(&spec_key, wait, timeout)?;
         Ok(RemoteEnv {
             name: name.clone(),
             spec,

@@ -199,7 +199,7 @@ impl Handler {
                 let key = self.bus.keys().sim_spec(&name);
                 let mut spec: EnvSpec = self
                     .bus
-                    .get(&key, self.spec_timeout)
+                    .get_waiting(&key, self.spec_timeout, self.spec_timeout)
                     .map_err(|e| format!("cannot get the spec of env {env}: {e}"))?;
                 if spec.abstractions.is_empty() {
                     return Err(format!("env {env} declares no abstraction library"));

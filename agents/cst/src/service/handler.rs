@@ -57,7 +57,11 @@ impl Handler {
     pub fn env_spec(&self, env: &str) -> Result<EnvSpec, String> {
         let name = Name::new("env", env).map_err(|e| e.to_string())?;
         self.bus
-            .get::<EnvSpec>(&self.bus.keys().sim_spec(&name), self.spec_timeout)
+            .get_waiting::<EnvSpec>(
+                &self.bus.keys().sim_spec(&name),
+                self.spec_timeout,
+                self.spec_timeout,
+            )
             .map_err(|e| format!("library of env {env}: sim/{env}/spec: {e}"))
     }
 
