@@ -371,14 +371,11 @@ mod tests {
         assert!(err.to_string().contains("test/nobody"), "{err}");
 
         // Waiting: nobody for the whole wait is NoResponder after it, not before.
+        let waiting = |key: &str, wait: Duration| {
+            client.get_waiting::<String>(&format!("{base}/{key}"), wait, Duration::from_secs(1))
+        };
         let start = Instant::now();
-        let err = client
-            .get_waiting::<String>(
-                &format!("{base}/nobody"),
-                Duration::from_millis(300),
-                Duration::from_secs(1),
-            )
-            .unwrap_err();
+        let err = waiting("nobody", Duration::from_millis(300)).unwrap_err();
         assert!(matches!(err, BusError::NoResponder { .. }), "{err}");
         assert!(start.elapsed() >= Duration::from_millis(300));
         assert!(
@@ -396,25 +393,13 @@ mod tests {
                 })
                 .map(|q| (server, q))
         });
-        let got = client
-            .get_waiting::<String>(
-                &format!("{base}/late"),
-                Duration::from_secs(10),
-                Duration::from_secs(1),
-            )
-            .unwrap();
+        let got = waiting("late", Duration::from_secs(10)).unwrap();
         assert_eq!(got, "here");
         assert!(start.elapsed() >= Duration::from_millis(300));
         let _kept = appear.join().unwrap().unwrap();
         // A remote error ends the wait at once.
         let start = Instant::now();
-        let err = client
-            .get_waiting::<String>(
-                &format!("{base}/failing"),
-                Duration::from_secs(5),
-                Duration::from_secs(1),
-            )
-            .unwrap_err();
+        let err = waiting("failing", Duration::from_secs(5)).unwrap_err();
         assert!(matches!(err, BusError::Remote { .. }), "{err}");
         assert!(
             start.elapsed() < Duration::from_secs(2),
