@@ -84,13 +84,16 @@ fn parse_window(w: &str) -> Result<Range<usize>> {
 }
 
 /// The header of `tests.csv`.
-pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater,pairs,mean_diff,paired_t,paired_p_a_greater\n";
+pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater,pairs,mean_diff,paired_t,paired_p_a_greater,signed_rank_p_a_greater\n";
 
 /// One comparison as a printed line.
 pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
     let paired = t.paired.map_or(String::new(), |p| {
+        let ranks = p
+            .signed_rank_p_greater
+            .map_or(String::new(), |q| format!(", signed-rank p = {q:.2e}"));
         format!(
-            "; paired over {} seeds: difference {:.0} (sd {:.0}), t = {:.2}, one-sided p = {:.2e}",
+            "; paired over {} seeds: difference {:.0} (sd {:.0}), t = {:.2}, one-sided p = {:.2e}{ranks}",
             p.n, p.mean_diff, p.sd_diff, p.t, p.p_greater
         )
     });
@@ -110,8 +113,11 @@ pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
 
 /// One comparison as a `tests.csv` row (the paired columns empty when the seeds differ).
 pub fn test_row(a: &str, b: &str, t: &WindowTest) -> String {
-    let paired = t.paired.map_or(",,,".to_owned(), |p| {
-        format!("{},{},{},{}", p.n, p.mean_diff, p.t, p.p_greater)
+    let paired = t.paired.map_or(",,,,".to_owned(), |p| {
+        let ranks = p
+            .signed_rank_p_greater
+            .map_or(String::new(), |q| q.to_string());
+        format!("{},{},{},{},{ranks}", p.n, p.mean_diff, p.t, p.p_greater)
     });
     format!(
         "{}-{},{a},{b},{},{},{},{},{},{},{},{},{},{paired}\n",
