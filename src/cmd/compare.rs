@@ -1,7 +1,7 @@
 //! `skillbus compare A.csv B.csv`: Welch tests, window by window, that condition A's runs
 //! return more than condition B's, from two per-episode CSVs of any experiments (each run's
-//! mean return over a window is one sample), and paired t-tests when both ran on the same seeds. The experiments' own `tests.csv` are written by
-//! the same code.
+//! mean return over a window is one sample), and paired t and signed-rank tests when both ran
+//! on the same seeds. The experiments' own `tests.csv` are written by the same code.
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};

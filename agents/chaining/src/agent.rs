@@ -15,10 +15,7 @@ use skillbus_learn::options::{
     Choice, EpisodeEnd, OptionAgent, OptionAgentConfig, OptionEnd, OptionLinks, OptionPolicy,
     OptionPolicyConfig, SkillOption,
 };
-use skillbus_learn::td::TraceKind;
-use skillbus_learn::{
-    AbstractionMap, Agent, ConvergenceTest, FlatConfig, FourierBasis, LogisticClassifier,
-};
+use skillbus_learn::{AbstractionMap, ConvergenceTest, LogisticClassifier};
 
 use crate::config::{ChainingConfig, InitialValue, OffPolicy};
 use crate::error::ChainingError;
@@ -165,7 +162,7 @@ impl ChainingAgent {
         // The task learner takes the seed itself, so that until its first option is admitted
         // the agent is exactly the flat learner with the same seed (common random numbers
         // across the conditions of an experiment); the options draw from a stream of their own.
-        let task = task_agent(&cfg, bounds.clone(), actions, seed)?;
+        let task = sarsa_agent(bounds.clone(), actions, &cfg.task.flat(), seed)?;
         let mut seeds = ChaCha8Rng::seed_from_u64(seed);
         seeds.set_stream(OPTION_STREAM);
         let option_abstraction = crate::given::option_abstraction(&bounds, &cfg);
@@ -646,24 +643,4 @@ impl ChainingAgent {
         let used = std::mem::replace(&mut self.used, vec![0; self.tree.nodes.len()]);
         Ok((std::mem::take(&mut self.changes), used))
     }
-}
-
-/// The task-level agent: Sarsa over a full Fourier basis of the state (the flat learner's).
-fn task_agent(
-    cfg: &ChainingConfig,
-    bounds: Vec<(f64, f64)>,
-    actions: usize,
-    seed: u64,
-) -> Result<Agent<FourierBasis>, ChainingError> {
-    let t = &cfg.task;
-    let flat = FlatConfig {
-        order: t.order,
-        alpha: t.alpha,
-        gamma: t.gamma,
-        lambda: t.lambda,
-        epsilon: t.epsilon,
-        traces: TraceKind::Replacing,
-        max_steps: t.max_steps,
-    };
-    Ok(sarsa_agent(bounds, actions, &flat, seed)?)
 }

@@ -3,7 +3,8 @@
 //! from a TOML file ([`ChainingConfig::from_toml`]) whose errors name the file, line and column.
 
 use serde::{Deserialize, Serialize};
-use skillbus_learn::ClassWeighting;
+use skillbus_learn::td::TraceKind;
+use skillbus_learn::{ClassWeighting, FlatConfig};
 
 use crate::error::ChainingError;
 
@@ -33,6 +34,23 @@ impl Default for TaskConfig {
             lambda: 0.0,
             epsilon: 0.01,
             max_steps: 10_000,
+        }
+    }
+}
+
+impl TaskConfig {
+    /// The flat learner with these settings (Sarsa, replacing traces): the task learner of a
+    /// chaining agent, and the flat condition it is compared with.
+    #[must_use]
+    pub fn flat(&self) -> FlatConfig {
+        FlatConfig {
+            order: self.order,
+            alpha: self.alpha,
+            gamma: self.gamma,
+            lambda: self.lambda,
+            epsilon: self.epsilon,
+            traces: TraceKind::Replacing,
+            max_steps: self.max_steps,
         }
     }
 }

@@ -5,7 +5,7 @@
 
 use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, InitialValue, Stage, Target};
-use skillbus_learn::{FlatConfig, FlatLearner};
+use skillbus_learn::FlatLearner;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 
 fn table(name: &str, seed: u64) -> Pinball {
@@ -131,26 +131,13 @@ fn the_tree_keeps_its_rules() {
     }
 }
 
-/// The flat learner with the chaining agent's task settings.
-fn flat_like(cfg: &ChainingConfig) -> FlatConfig {
-    FlatConfig {
-        order: cfg.task.order,
-        alpha: cfg.task.alpha,
-        gamma: cfg.task.gamma,
-        lambda: cfg.task.lambda,
-        epsilon: cfg.task.epsilon,
-        max_steps: cfg.task.max_steps,
-        ..FlatConfig::pinball()
-    }
-}
-
 #[test]
 fn until_its_first_option_is_admitted_the_agent_is_the_flat_learner_with_its_seed() {
     let cfg = config();
     for seed in [2, 3, 4, 6] {
         let (mut env_c, mut env_f) = (table("simple", seed), table("simple", seed));
         let mut agent = ChainingAgent::new(env_c.spec(), cfg, seed).unwrap();
-        let mut flat = FlatLearner::new(env_f.spec(), flat_like(&cfg), seed).unwrap();
+        let mut flat = FlatLearner::new(env_f.spec(), cfg.task.flat(), seed).unwrap();
         let mut same = 0;
         loop {
             let c = agent.episode(&mut env_c, None, false).unwrap();

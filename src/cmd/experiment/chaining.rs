@@ -18,11 +18,11 @@ use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError, LearnedOptions};
+use skillbus_learn::FlatLearner;
 use skillbus_learn::harness::{
     Condition, EpisodeRecord, ExperimentResult, RunContext, compare_windows, run_experiment,
     splitmix64_mix,
 };
-use skillbus_learn::{FlatConfig, FlatLearner};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 use super::super::chaining_args::ChainingArgs;
@@ -82,19 +82,6 @@ pub(super) fn table_env(table: &PinballConfig, rules: Rules, seed: u64) -> Pinba
             max_steps: None,
         },
     )
-}
-
-/// The flat learner with the chaining agent's task settings.
-fn flat_config(c: &ChainingConfig) -> FlatConfig {
-    FlatConfig {
-        order: c.task.order,
-        alpha: c.task.alpha,
-        gamma: c.task.gamma,
-        lambda: c.task.lambda,
-        epsilon: c.task.epsilon,
-        max_steps: c.task.max_steps,
-        ..FlatConfig::pinball()
-    }
 }
 
 /// Skill chaining for `episodes` episodes with run seed `seed`, reporting each to `emit`; the
@@ -208,8 +195,7 @@ impl<'a> ChainingRuns<'a> {
                     "flat",
                     move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
                         let mut env = table_env(table, rules, ctx.seed);
-                        let mut learner =
-                            FlatLearner::new(env.spec(), flat_config(&cfg), ctx.seed)?;
+                        let mut learner = FlatLearner::new(env.spec(), cfg.task.flat(), ctx.seed)?;
                         for _ in 0..ctx.episodes {
                             emit(learner.episode(&mut env, None)?);
                         }
