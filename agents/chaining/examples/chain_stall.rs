@@ -1,5 +1,5 @@
 //! Diagnostic of where a skill chain stops growing: runs chaining run RUN of `skillbus experiment
-//! pinball-chaining` (table `simple`, Java rules, base seed 1, Table 3.1 defaults, b_max from the
+//! pinball-chaining` (table `simple`, Java rules, the run setup of `common`, b_max from the
 //! command line) and prints, every EVERY episodes and whenever the tree changes, for each admitted
 //! option how many task decisions were taken inside its initiation set, how often it was chosen
 //! there, and the mean of Q(s, o) − max_a Q(s, a) over those decisions; and how close the ball

@@ -1,5 +1,5 @@
 //! Diagnostic of how far an option's policy reaches: runs chaining run RUN of `skillbus
-//! experiment pinball-chaining` (table `simple`, Java rules, base seed 1, Table 3.1 defaults,
+//! experiment pinball-chaining` (table `simple`, Java rules, the run setup of `common`,
 //! b_max from the command line) for EPISODES episodes, then takes the states of one more
 //! episode and, for the goal option o0, starts its ε-greedy policy from the states k steps
 //! before the ball first entered its initiation set (TRIALS times each) and counts how often it

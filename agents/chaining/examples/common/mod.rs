@@ -1,6 +1,6 @@
 //! What the diagnostic examples share: their positional arguments and the experiment's run
-//! setup (table `simple`, Java rules, base seed 1, Table 3.1 defaults or a TOML file, with a
-//! given b_max).
+//! setup (table `simple`, Java rules, base seed 1 or `CHAINING_SEED`, Table 3.1 defaults or
+//! the TOML file `CHAINING_CONFIG`, with a given b_max).
 
 use skillbus_chaining::ChainingConfig;
 use skillbus_learn::harness::run_seed;
@@ -16,7 +16,8 @@ pub fn arg(i: usize, default: u64) -> u64 {
 
 /// Run `run` of `skillbus experiment pinball-chaining` with b_max = `b` (0: unbounded): its
 /// configuration, seed and table. The environment variable `CHAINING_CONFIG` names a TOML file
-/// (the experiment's `--chaining-config`) whose settings replace Table 3.1's first.
+/// (the experiment's `--chaining-config`) whose settings replace Table 3.1's first;
+/// `CHAINING_SEED` is the experiment's base seed (`--seed`, default 1).
 pub fn chaining_run(
     run: u64,
     b: u64,
@@ -27,7 +28,12 @@ pub fn chaining_run(
         cfg = ChainingConfig::from_toml(&text, &path, cfg)?;
     }
     cfg.tree.max_branching = (b > 0).then_some(u32::try_from(b)?);
-    let seed = run_seed(1, run); // the experiment's default base seed
+    // The experiment's base seed (`--seed`), 1 unless `CHAINING_SEED` says otherwise.
+    let base = match std::env::var("CHAINING_SEED") {
+        Ok(s) => s.parse()?,
+        Err(_) => 1,
+    };
+    let seed = run_seed(base, run);
     Ok((cfg, seed, table(seed)?))
 }
 
