@@ -84,7 +84,7 @@ fn parse_window(w: &str) -> Result<Range<usize>> {
 }
 
 /// The header of `tests.csv`.
-pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater,pairs,mean_diff,paired_t,paired_p_a_greater,signed_rank_p_a_greater\n";
+pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater,pairs,mean_diff,paired_t,paired_p_a_greater,signed_rank_p_a_greater,spread_p_a_smaller\n";
 
 /// One comparison as a printed line.
 pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
@@ -98,7 +98,7 @@ pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
         )
     });
     format!(
-        "episodes {}-{}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}{paired}",
+        "episodes {}-{}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}): Welch t = {:.2}, df = {:.1}, one-sided p = {:.2e}{paired}; smaller spread p = {:.2e}",
         t.window.start + 1,
         t.window.end,
         t.a.mean,
@@ -107,7 +107,8 @@ pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
         t.b.sd,
         t.test.t,
         t.test.df,
-        t.test.p_greater
+        t.test.p_greater,
+        t.spread.p_greater
     )
 }
 
@@ -120,7 +121,7 @@ pub fn test_row(a: &str, b: &str, t: &WindowTest) -> String {
         format!("{},{},{},{},{ranks}", p.n, p.mean_diff, p.t, p.p_greater)
     });
     format!(
-        "{}-{},{a},{b},{},{},{},{},{},{},{},{},{},{paired}\n",
+        "{}-{},{a},{b},{},{},{},{},{},{},{},{},{},{paired},{}\n",
         t.window.start + 1,
         t.window.end,
         t.a.n,
@@ -131,7 +132,8 @@ pub fn test_row(a: &str, b: &str, t: &WindowTest) -> String {
         t.b.sd,
         t.test.t,
         t.test.df,
-        t.test.p_greater
+        t.test.p_greater,
+        t.spread.p_greater
     )
 }
 

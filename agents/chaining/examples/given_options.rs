@@ -93,8 +93,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         q.iter().map(|v| v.round()).collect::<Vec<_>>()
     );
 
-    // The given condition.
-    let learned = agent.into_options();
+    // The given condition, with the converged options (the experiment's `--given-options
+    // converged`, its default).
+    let learned = agent.into_options().converged_only();
     let mut given = cfg;
     given.tree.discover = false;
     let gseed = splitmix64_mix(seed ^ 0x6769_7665_6e5f_6f70);

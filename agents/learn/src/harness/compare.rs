@@ -1,6 +1,7 @@
 //! Comparing two conditions window by window: each run's mean return over a window of episodes
 //! is one sample, and Welch's test asks whether the first condition's mean is the larger; when
-//! both ran on the same seeds, a paired t-test over the runs' differences asks the same. Works
+//! both ran on the same seeds, a paired t-test over the runs' differences asks the same; the
+//! Brown–Forsythe test asks whether the first condition's runs spread less. Works
 //! on results in memory and on per-episode CSVs read back, so conditions from different
 //! experiments (say a probe's chaining agents against a baseline's flat agents with the same
 //! seeds) can be compared.
@@ -14,6 +15,7 @@ use super::learner::EpisodeRecord;
 use super::paired::{PairedTest, paired};
 use super::read::read_episodes;
 use super::run::{ConditionResult, RunResult};
+use super::spread::smaller_spread;
 use super::summary::Stats;
 use super::welch::{WelchTest, welch};
 
@@ -27,6 +29,8 @@ pub struct WindowTest {
     pub b: Stats,
     /// "a > b" (one-sided p in `p_greater`).
     pub test: WelchTest,
+    /// "a's runs spread less than b's" (Brown–Forsythe; one-sided p in `p_greater`).
+    pub spread: WelchTest,
     /// The same, paired run by run, when the two conditions ran on the same seeds (the runs
     /// with equal run numbers have equal seeds; at least two of them).
     pub paired: Option<PairedTest>,
@@ -53,6 +57,7 @@ pub fn compare_windows(
                 a: a.window_stats(w.clone()),
                 b: b.window_stats(w.clone()),
                 test: welch(&x, &y),
+                spread: smaller_spread(&x, &y),
                 paired: same_seeds(a, b).and_then(|runs| {
                     let pairs: Vec<(f64, f64)> = runs
                         .iter()

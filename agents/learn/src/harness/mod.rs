@@ -38,6 +38,7 @@ mod progress;
 mod read;
 mod run;
 mod seed;
+mod spread;
 mod summary;
 mod tdist;
 mod welch;
@@ -54,6 +55,7 @@ pub use run::{
     ConditionResult, ExperimentResult, HarnessConfig, RunResult, Written, run_experiment,
 };
 pub use seed::{run_seed, splitmix64_mix};
+pub use spread::smaller_spread;
 pub use summary::{Stats, SummaryRow, summarize};
 pub use tdist::{t_cdf, t_quantile};
 pub use welch::{WelchTest, welch};
