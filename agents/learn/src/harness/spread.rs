@@ -29,6 +29,7 @@ fn deviations(x: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
 
     #[test]
     fn deviations_from_the_median_by_hand() {
@@ -50,5 +51,29 @@ mod tests {
         let s = smaller_spread(&tight, &shifted);
         assert!(s.t.is_nan() || (s.p_greater - 0.5).abs() < 1e-9, "{s:?}");
         assert!(smaller_spread(&[1.0], &wide).t.is_nan());
+    }
+
+    proptest! {
+        /// The test sees spread only: shifting either sample, or scaling both by the same
+        /// positive factor, leaves it unchanged; swapping the samples mirrors the p-value.
+        #[test]
+        fn spread_only(
+            a in prop::collection::vec(-1e4f64..1e4, 3..30),
+            b in prop::collection::vec(-1e4f64..1e4, 3..30),
+            shift in -1e4f64..1e4,
+            scale in 0.1f64..10.0,
+        ) {
+            let t = smaller_spread(&a, &b);
+            prop_assume!(t.t.is_finite());
+            let moved: Vec<f64> = b.iter().map(|x| x + shift).collect();
+            prop_assert!((smaller_spread(&a, &moved).t - t.t).abs() < 1e-6 * (1.0 + t.t.abs()));
+            let (sa, sb): (Vec<f64>, Vec<f64>) = (
+                a.iter().map(|x| x * scale).collect(),
+                b.iter().map(|x| x * scale).collect(),
+            );
+            prop_assert!((smaller_spread(&sa, &sb).t - t.t).abs() < 1e-6 * (1.0 + t.t.abs()));
+            let back = smaller_spread(&b, &a);
+            prop_assert!((back.p_greater - (1.0 - t.p_greater)).abs() < 1e-9);
+        }
     }
 }
