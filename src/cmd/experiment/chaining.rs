@@ -29,6 +29,7 @@ use super::super::chaining_args::ChainingArgs;
 use super::super::compare::{TESTS_HEADER, test_line, test_row, write_file};
 use super::chaining_figures::{Sample, draw_sample};
 use super::chaining_trees::{TreeRow, write_trees};
+use super::starts::write_starts;
 use super::{HarnessArgs, TableArgs, write_results};
 
 /// Which of a chaining run's options the given condition gets.
@@ -118,6 +119,7 @@ fn chain(
 pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     let (table, rules) = a.table.load()?;
     let cfg = a.chaining.config()?;
+    let cap = cfg.task.max_steps;
     if a.conditions.is_empty() {
         bail!("no conditions to run");
     }
@@ -142,6 +144,7 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     ];
     let pairs = [("chaining", "flat"), ("given", "flat")];
     files.push(write_tests(&result, &pairs, &windows, &dir)?);
+    files.extend(write_starts(&result, "flat", cap, &dir)?);
     if let Ok(mut rows) = trees.into_inner()
         && !rows.is_empty()
     {

@@ -13,6 +13,7 @@ mod cst_segment;
 mod flat;
 mod playroom;
 mod playroom_skill;
+mod starts;
 mod steps;
 
 use std::path::PathBuf;

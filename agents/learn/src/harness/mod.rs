@@ -39,6 +39,7 @@ mod read;
 mod run;
 mod seed;
 mod spread;
+mod start;
 mod summary;
 mod tdist;
 mod welch;
@@ -56,7 +57,8 @@ pub use run::{
 };
 pub use seed::{run_seed, splitmix64_mix};
 pub use spread::smaller_spread;
-pub use summary::{Stats, SummaryRow, summarize};
+pub use start::StartReport;
+pub use summary::{Stats, SummaryRow, median, summarize};
 pub use tdist::{t_cdf, t_quantile};
 pub use welch::{WelchTest, welch};
 pub use write::{write_episodes, write_summary};

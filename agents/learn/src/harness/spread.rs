@@ -3,6 +3,7 @@
 //! when its runs lie closer to their median. Less swayed by a few far-out runs (episodes capped
 //! at the step limit) than a test of variances.
 
+use super::summary::median;
 use super::welch::{WelchTest, welch};
 
 /// Tests "`a` has the smaller spread": Welch's test of `b`'s absolute deviations from its
@@ -15,15 +16,8 @@ pub fn smaller_spread(a: &[f64], b: &[f64]) -> WelchTest {
 
 /// |x − median| for every x.
 fn deviations(x: &[f64]) -> Vec<f64> {
-    let mut s = x.to_vec();
-    s.sort_by(f64::total_cmp);
-    let n = s.len();
-    let median = match n {
-        0 => return Vec::new(),
-        _ if n % 2 == 1 => s[n / 2],
-        _ => 0.5 * (s[n / 2 - 1] + s[n / 2]),
-    };
-    x.iter().map(|v| (v - median).abs()).collect()
+    let m = median(x);
+    x.iter().map(|v| (v - m).abs()).collect()
 }
 
 #[cfg(test)]

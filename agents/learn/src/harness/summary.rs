@@ -44,6 +44,19 @@ pub fn summarize(values: &[f64]) -> Stats {
     Stats { n, mean, sd, ci95 }
 }
 
+/// The median of `values` (the mean of the middle two for an even count); `NaN` when empty.
+#[must_use]
+pub fn median(values: &[f64]) -> f64 {
+    let mut s = values.to_vec();
+    s.sort_by(f64::total_cmp);
+    let n = s.len();
+    match n {
+        0 => f64::NAN,
+        _ if n % 2 == 1 => s[n / 2],
+        _ => 0.5 * (s[n / 2 - 1] + s[n / 2]),
+    }
+}
+
 /// One row of `summary.csv`: the statistics of one condition's returns at one episode.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SummaryRow {
@@ -86,6 +99,13 @@ impl SummaryRow {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn median_by_hand() {
+        assert_eq!(median(&[3.0, 1.0, 10.0]), 3.0);
+        assert_eq!(median(&[4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(median(&[]).is_nan());
+    }
 
     #[test]
     fn hand_computed_example() {
