@@ -54,6 +54,7 @@ impl From<InitialValueArg> for InitialValue {
 pub enum OffPolicyArg {
     Set,
     Everywhere,
+    UntilConverged,
 }
 
 impl From<OffPolicyArg> for OffPolicy {
@@ -61,6 +62,7 @@ impl From<OffPolicyArg> for OffPolicy {
         match v {
             OffPolicyArg::Set => OffPolicy::Set,
             OffPolicyArg::Everywhere => OffPolicy::Everywhere,
+            OffPolicyArg::UntilConverged => OffPolicy::UntilConverged,
         }
     }
 }

@@ -171,7 +171,7 @@ impl ChainingAgent {
             inner: OptionAgent::new(
                 task,
                 OptionAgentConfig {
-                    off_policy_everywhere: cfg.option.off_policy == OffPolicy::Everywhere,
+                    off_policy_everywhere: cfg.option.off_policy != OffPolicy::Set,
                     failure_step,
                     success_step,
                     ..OptionAgentConfig::default()
@@ -219,6 +219,14 @@ impl ChainingAgent {
                     .and_then(|n| n.initial_value)
                     .unwrap_or(0.0);
                 agent.inner.admit(slot, q)?;
+            }
+            let converged = learned
+                .tree
+                .nodes
+                .get(slot)
+                .is_some_and(SkillNode::converged);
+            if converged && agent.cfg.option.off_policy == OffPolicy::UntilConverged {
+                agent.inner.set_off_policy_everywhere(slot, false)?;
             }
         }
         agent.tree = learned.tree;
@@ -623,6 +631,9 @@ impl ChainingAgent {
                     let failed = node.executions > node.successes;
                     if passed && node.positives > 0 && (failed || !i.converge_after_failure) {
                         classifier.set_max_distance(Some(i.max_distance));
+                        if self.cfg.option.off_policy == OffPolicy::UntilConverged {
+                            self.inner.set_off_policy_everywhere(n, false)?;
+                        }
                         self.tree.nodes[n].stage = Stage::Converged {
                             episode: self.episode,
                         };

@@ -95,6 +95,12 @@ pub enum OffPolicy {
     /// ancestors' and siblings'): everything the seed's "true everywhere" set would let it
     /// learn from, for the whole run.
     Everywhere,
+    /// `Everywhere` until the option's initiation set has converged, then `Set`: the seed's
+    /// rule over a set that is "true everywhere" until it has been learned (not in the seed
+    /// as such; ours start small, see [`crate::initiation`]). A converged option's policy then
+    /// learns from where it can be executed only.
+    #[serde(rename = "until-converged")]
+    UntilConverged,
 }
 
 /// The value of a transition s –a→ s' that triggered an option's target (seed §3.3.1: "we
@@ -370,6 +376,9 @@ mod tests {
             .to_string();
         assert!(msg.starts_with("z.toml:2:"), "{msg}");
         assert!(msg.contains("everywhere"), "names the choices: {msg}");
+        let until = "[option]\noff_policy = \"until-converged\"\n";
+        let c = ChainingConfig::from_toml(until, "u.toml", ChainingConfig::default()).unwrap();
+        assert_eq!(c.option.off_policy, OffPolicy::UntilConverged);
 
         let typed = "[task]\norder = \"four\"\n";
         let msg = ChainingConfig::from_toml(typed, "y.toml", ChainingConfig::default())

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use skillbus_bus::Env;
-use skillbus_chaining::{ChainingAgent, ChainingConfig, InitialValue, Stage, Target};
+use skillbus_chaining::{ChainingAgent, ChainingConfig, InitialValue, OffPolicy, Stage, Target};
 use skillbus_learn::FlatLearner;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 
@@ -243,6 +243,49 @@ fn examples_after_convergence(
         }
     }
     None
+}
+
+/// Seed `seed` with options learning everywhere until converged: checks every episode that
+/// exactly the unconverged nodes learn everywhere, up to `episodes` episodes or until a
+/// converged and an unconverged node have both been seen; returns the agent if one converged.
+fn until_converged(seed: u64, episodes: usize) -> Option<(ChainingAgent, Pinball)> {
+    let mut env = table("simple", seed);
+    let mut cfg = config();
+    cfg.option.initial_value = InitialValue::Backup;
+    cfg.option.off_policy = OffPolicy::UntilConverged;
+    cfg.tree.max_branching = Some(1);
+    let mut agent = ChainingAgent::new(env.spec(), cfg, seed).unwrap();
+    let mut seen = (false, false);
+    for _ in 0..episodes {
+        agent.episode(&mut env, None, false).unwrap();
+        for (i, n) in agent.tree().nodes.iter().enumerate() {
+            let everywhere = agent.options().off_policy_everywhere(i).unwrap();
+            assert_eq!(everywhere, !n.converged(), "seed {seed}, node {i}");
+            if n.converged() {
+                seen.0 = true;
+            } else {
+                seen.1 = true;
+            }
+        }
+        if seen == (true, true) {
+            break;
+        }
+    }
+    seen.0.then_some((agent, env))
+}
+
+#[test]
+fn options_learn_everywhere_until_their_sets_converge_when_asked() {
+    let (agent, env) = (1..8)
+        .find_map(|seed| until_converged(seed, 120))
+        .expect("no seed converged a set in 120 episodes");
+    // Given to a fresh agent, the converged options learn in their sets only.
+    let cfg = *agent.config();
+    let learned = agent.into_options().converged_only();
+    let n = learned.tree().nodes.len();
+    let given = ChainingAgent::with_options(env.spec(), cfg, 2, learned).unwrap();
+    assert!(n > 0);
+    assert!((0..n).all(|i| !given.options().off_policy_everywhere(i).unwrap()));
 }
 
 #[test]

@@ -335,3 +335,40 @@ fn off_policy_learning_outside_the_set_only_when_asked() {
     }
     assert_eq!(changed, [false, true]);
 }
+
+#[test]
+fn off_policy_learning_switched_per_slot() {
+    // Everywhere by the configuration, then one slot confined to its set: it stops learning
+    // from a step outside its set, the other slot goes on.
+    let cfg = OptionAgentConfig {
+        off_policy_everywhere: true,
+        ..OptionAgentConfig::default()
+    };
+    let mut agent = OptionAgent::new(task_agent(9), cfg);
+    let slots = [
+        agent.add_option(goal_option(50, 10)),
+        agent.add_option(goal_option(50, 11)),
+    ];
+    for &slot in &slots {
+        agent.admit(slot, -1e6).unwrap();
+        right_half_only(&mut agent, slot);
+    }
+    agent.set_off_policy_everywhere(slots[0], false).unwrap();
+    assert!(agent.set_off_policy_everywhere(7, false).is_err());
+    assert!(!agent.off_policy_everywhere(slots[0]).unwrap());
+    assert!(agent.off_policy_everywhere(slots[1]).unwrap());
+    let before: Vec<_> = slots
+        .iter()
+        .map(|&s| agent.option(s).unwrap().policy().q().clone())
+        .collect();
+    let d = agent.begin(&[0.1]).unwrap();
+    assert!(matches!(d.choice, Choice::Primitive(_)));
+    let (r, x1, done) = env_step(0.1, d.action);
+    agent.observe(r, &[x1], done).unwrap();
+    let changed: Vec<bool> = slots
+        .iter()
+        .zip(&before)
+        .map(|(&s, b)| agent.option(s).unwrap().policy().q() != b)
+        .collect();
+    assert_eq!(changed, [false, true]);
+}

@@ -140,6 +140,9 @@ struct Slot {
     target: Option<usize>,
     /// Slots whose initiation sets this one's must not overlap.
     excluded: Vec<usize>,
+    /// Learns off-policy from outside its own set (see
+    /// [`OptionAgentConfig::off_policy_everywhere`], the default for new slots).
+    everywhere: bool,
 }
 
 /// How an option is linked to the others in a skill tree.
@@ -311,6 +314,7 @@ impl OptionAgent {
             action: None,
             target: None,
             excluded: Vec::new(),
+            everywhere: self.cfg.off_policy_everywhere,
         });
         self.raw.push(false);
         self.init_before.push(false);
@@ -392,6 +396,27 @@ impl OptionAgent {
                 option: s.option,
             })
             .collect()
+    }
+
+    /// Whether `slot` learns off-policy from every transition outside the sets it must not
+    /// overlap (`true`) or only from those inside its own set (the seed's rule), from now on;
+    /// new slots follow [`OptionAgentConfig::off_policy_everywhere`].
+    ///
+    /// # Errors
+    /// An unknown slot.
+    pub fn set_off_policy_everywhere(&mut self, slot: usize, on: bool) -> Result<(), LearnError> {
+        self.slot(slot)?;
+        self.slots[slot].everywhere = on;
+        Ok(())
+    }
+
+    /// Whether `slot` learns off-policy from outside its own set (see
+    /// [`set_off_policy_everywhere`](Self::set_off_policy_everywhere)).
+    ///
+    /// # Errors
+    /// An unknown slot.
+    pub fn off_policy_everywhere(&self, slot: usize) -> Result<bool, LearnError> {
+        Ok(self.slot(slot)?.everywhere)
     }
 
     /// Adds the option in `slot` to the task action set with Q(s, o) = `initial_value`
@@ -539,7 +564,7 @@ impl OptionAgent {
         self.refresh_initiation(next_state)?;
         self.shared_have.iter_mut().for_each(|h| *h = 0);
         for i in 0..self.slots.len() {
-            let learns = if self.cfg.off_policy_everywhere {
+            let learns = if self.slots[i].everywhere {
                 self.clear_before[i]
             } else {
                 self.init_before[i]
