@@ -44,7 +44,8 @@ pub struct OptionAgentConfig {
     /// must not overlap (its target's, its ancestors' and siblings'), not only from those that
     /// start inside its own initiation set (the seed's rule, the default false). With sets
     /// learned from a small neighbourhood outwards, the seed's rule confines an option's
-    /// policy to that neighbourhood.
+    /// policy to that neighbourhood. This is each new slot's setting;
+    /// [`OptionAgent::set_off_policy_everywhere`] changes it per slot.
     pub off_policy_everywhere: bool,
     /// κ: the task's update of Q(s, o) after a failed execution moves it at the start state s
     /// a fraction κ of the way to its target, whatever the task's α (not in the seed).
