@@ -1,7 +1,10 @@
 //! Diagnostic of the "given options" condition of `skillbus experiment pinball-chaining`: runs
 //! one chaining run exactly as the experiment does (same table, rules, run seed, config), hands
 //! its final options to a fresh agent as the given condition does, and prints what the options
-//! are and what the given agent does with them in its first episodes.
+//! are and what the given agent does with them in its first episodes. Every 25 chaining
+//! episodes it prints each option's successes and executions since the last such line; for
+//! each given episode, where the steps went: primitive steps outside every admitted set,
+//! primitive steps inside one, and steps under options, with their executions and failures.
 //!
 //! `cargo run --release -p skillbus-chaining --example given_options -- [RUN] [EPISODES]
 //! [GIVEN_EPISODES] [MAX_BRANCHING]` (defaults 0, 250, 5, 1).
@@ -10,7 +13,6 @@ mod common;
 
 use common::{arg, chaining_run, table};
 use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_chaining::{ChainingAgent, SkillTree, Stage, TracePoint};
 use skillbus_learn::harness::splitmix64_mix;
 
@@ -69,14 +71,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (cfg, seed, mut env) = chaining_run(run, b)?;
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
     let mut last = None;
+    let mut counted: Vec<(u32, u32)> = Vec::new();
     for e in 0..episodes {
         let r = agent.episode(&mut env, None, e + 1 == episodes)?;
         if e % 25 == 24 || e + 1 == episodes {
+            // Each option's successes / executions since the last line.
+            let window: Vec<String> = agent
+                .tree()
+                .nodes
+                .iter()
+                .enumerate()
+                .map(|(i, n)| {
+                    let (x, s) = counted.get(i).copied().unwrap_or((0, 0));
+                    format!("o{i} {}/{}", n.successes - s, n.executions - x)
+                })
+                .collect();
+            counted = agent
+                .tree()
+                .nodes
+                .iter()
+                .map(|n| (n.executions, n.successes))
+                .collect();
             println!(
-                "chaining episode {e}: return {:.0}, steps {}, options {}",
+                "chaining episode {e}: return {:.0}, steps {}, options {}; succeeded/executed: {}",
                 r.record.ret,
                 r.record.steps,
-                agent.tree().nodes.len()
+                agent.tree().nodes.len(),
+                window.join(", ")
             );
         }
         last = r.trace;
@@ -101,6 +122,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let gseed = splitmix64_mix(seed ^ 0x6769_7665_6e5f_6f70);
     let mut env = table(gseed)?;
     let mut agent = ChainingAgent::with_options(env.spec(), given, gseed, learned)?;
+    let [x, y] = *skillbus_sim::pinball::PinballConfig::resolve("simple")?
+        .starts()
+        .first()
+        .ok_or("the table has no start point")?;
+    let s0 = [x, y, 0.0, 0.0];
     for e in 0..given_episodes {
         let before: Vec<(u32, u32)> = agent
             .tree()
@@ -108,46 +134,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .iter()
             .map(|n| (n.executions, n.successes))
             .collect();
-        let obs = env.reset(None)?;
-        let q = agent.task_values(&obs.state)?;
-        let (mut a, mut o) = agent.begin(&obs.state)?;
-        let init0: Vec<usize> = agent
-            .options()
-            .initiation_now()
-            .iter()
-            .enumerate()
-            .filter(|&(_, &b)| b)
-            .map(|(i, _)| i)
-            .collect();
-        let mut path = Vec::new();
-        let mut state = obs.state;
-        let (mut ret, mut steps, mut covered) = (0.0, 0u64, 0u64);
-        loop {
-            let tr = env.step(&Action::Discrete(a))?;
-            path.push(TracePoint {
-                state: std::mem::take(&mut state),
-                option: o,
-            });
-            ret += tr.reward;
-            steps += 1;
-            let cut = !tr.terminal && (tr.truncated || steps >= given.task.max_steps);
-            let next = agent.observe(tr.reward, &tr.next_state, tr.terminal)?;
-            if agent.options().initiation_now().iter().any(|&b| b) {
-                covered += 1;
-            }
-            state = tr.next_state;
-            match next {
-                Some((na, no)) if !cut => (a, o) = (na, no),
-                _ => break,
-            }
-        }
-        path.push(TracePoint {
-            state,
-            option: None,
-        });
-        agent.end_episode()?;
+        let q = agent.task_values(&s0)?;
+        let init0 = agent.available_at(&s0)?;
+        let r = agent.episode(&mut env, None, true)?;
+        let path = r.trace.unwrap_or_default();
+        let split = r.split;
         println!(
-            "given episode {e}: return {ret:.0}, steps {steps}, states in some initiation set {covered}"
+            "given episode {e}: return {:.0}, steps {}; primitive steps outside every set {}, \
+             inside one {}; option steps {}, in {} executions of which {} failed",
+            r.record.ret,
+            r.record.steps,
+            split.outside,
+            split.inside,
+            split.options,
+            split.executions,
+            split.failures
         );
         println!(
             "  Q(s0, .) = {:?}; initiation sets containing s0: {init0:?}",

@@ -17,17 +17,41 @@ pub struct TracePoint {
     pub option: Option<usize>,
 }
 
+/// Where one episode's steps went.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct StepSplit {
+    /// Primitive steps taken where no admitted option could start.
+    pub outside: u64,
+    /// Primitive steps taken where some admitted option could have started.
+    pub inside: u64,
+    /// Steps chosen by an option's policy.
+    pub options: u64,
+    /// Option executions that ended in the episode.
+    pub executions: u32,
+    /// Those that did not reach their target (within s_max, or before the episode ended).
+    pub failures: u32,
+}
+
 /// What one episode did.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeReport {
     /// Return, steps and executions per skill id.
     pub record: EpisodeRecord,
+    pub split: StepSplit,
     pub changes: TreeChanges,
     /// Every state with its option, and the final state with `None`, if asked for.
     pub trace: Option<Vec<TracePoint>>,
 }
 
 impl ChainingAgent {
+    /// Executions and successes of every option so far.
+    fn outcomes(&self) -> (u32, u32) {
+        self.tree()
+            .nodes
+            .iter()
+            .fold((0, 0), |(x, s), n| (x + n.executions, s + n.successes))
+    }
+
     /// Runs one episode on `env` (reset with `reset_seed`), learning and growing the tree, for
     /// at most `config().task.max_steps` steps.
     ///
@@ -44,8 +68,15 @@ impl ChainingAgent {
         let (mut action, mut option) = self.begin(&obs.state)?;
         let mut state = obs.state;
         let (mut ret, mut steps) = (0.0, 0u64);
+        let mut split = StepSplit::default();
+        let before = self.outcomes();
         let max_steps = self.config().task.max_steps;
         loop {
+            match option {
+                Some(_) => split.options += 1,
+                None if self.options().option_available() => split.inside += 1,
+                None => split.outside += 1,
+            }
             let tr = env.step(&Action::Discrete(action))?;
             if let Some(p) = path.as_mut() {
                 p.push(TracePoint {
@@ -70,6 +101,9 @@ impl ChainingAgent {
             });
         }
         let (changes, used) = self.end_episode()?;
+        let after = self.outcomes();
+        split.executions = after.0 - before.0;
+        split.failures = split.executions - (after.1 - before.1);
         let options_used = used
             .iter()
             .enumerate()
@@ -78,6 +112,7 @@ impl ChainingAgent {
             .collect();
         Ok(EpisodeReport {
             record: EpisodeRecord::new(ret, steps).with_options(options_used),
+            split,
             changes,
             trace: path,
         })

@@ -23,7 +23,7 @@ pub mod tree;
 
 pub use agent::{ChainingAgent, LearnedOptions, TreeChanges};
 pub use config::{ChainingConfig, InitialValue, OffPolicy};
-pub use episode::{EpisodeReport, TracePoint};
+pub use episode::{EpisodeReport, StepSplit, TracePoint};
 pub use error::ChainingError;
 pub use given::GivenOption;
 pub use skills::Announcer;

@@ -203,11 +203,35 @@ fn given_options_are_used_but_not_added_to() {
         assert!((given.options().task().q().weights(a)[0] - q0).abs() < 1e-9);
     }
     let mut used = 0;
+    let (mut executions, mut failures) = (0, 0);
+    let outcomes = |a: &ChainingAgent| {
+        a.tree().nodes.iter().fold((0, 0), |(x, f), n| {
+            (x + n.executions, f + n.executions - n.successes)
+        })
+    };
+    let before = outcomes(&given);
     for _ in 0..20 {
-        let r = given.episode(&mut env, None, false).unwrap();
+        let r = given.episode(&mut env, None, true).unwrap();
         assert!(r.changes.created.is_empty() && r.changes.admitted.is_empty());
         used += r.record.options_used.iter().map(|(_, n)| n).sum::<u32>();
+        // Every step is counted once, and the option steps are the trace's.
+        let s = r.split;
+        assert_eq!(s.outside + s.inside + s.options, r.record.steps);
+        let trace = r.trace.unwrap();
+        let chosen = trace[..trace.len() - 1]
+            .iter()
+            .filter(|p| p.option.is_some())
+            .count();
+        assert_eq!(s.options, chosen as u64);
+        assert!(s.failures <= s.executions);
+        executions += s.executions;
+        failures += s.failures;
     }
+    let after = outcomes(&given);
+    assert_eq!(
+        (executions, failures),
+        (after.0 - before.0, after.1 - before.1)
+    );
     assert_eq!(given.tree().nodes.len(), nodes);
     assert!(used > 0, "the given options were never executed");
 }

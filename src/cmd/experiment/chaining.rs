@@ -29,6 +29,7 @@ use super::super::chaining_args::ChainingArgs;
 use super::super::compare::{TESTS_HEADER, test_line, test_row, write_file};
 use super::chaining_figures::{Sample, draw_sample};
 use super::chaining_trees::{TreeRow, write_trees};
+use super::given_steps::{FirstSteps, write_first_steps};
 use super::starts::write_starts;
 use super::{HarnessArgs, TableArgs, write_results};
 
@@ -125,6 +126,7 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     }
     let sample: Mutex<Option<Sample>> = Mutex::new(None);
     let trees: Mutex<Vec<TreeRow>> = Mutex::new(Vec::new());
+    let first_steps: Mutex<Vec<FirstSteps>> = Mutex::new(Vec::new());
     let started = Instant::now();
     let runs = ChainingRuns {
         table: &table,
@@ -134,6 +136,7 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
         given_options: a.given_options,
         sample: Some((a.harness.run.unwrap_or(0), &sample)),
         trees: Some(&trees),
+        first_steps: Some(&first_steps),
     };
     let result = runs.run(&a.conditions, Vec::new(), &a.harness)?;
     let elapsed = started.elapsed().as_secs_f64();
@@ -149,6 +152,11 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
         && !rows.is_empty()
     {
         files.push(write_trees(&mut rows, &dir)?);
+    }
+    if let Ok(mut rows) = first_steps.into_inner()
+        && !rows.is_empty()
+    {
+        files.push(write_first_steps(&mut rows, &dir)?);
     }
     if let Some(s) = sample.into_inner().ok().flatten() {
         files.extend(draw_sample(&s, &dir)?);
@@ -173,6 +181,8 @@ pub(super) struct ChainingRuns<'a> {
     pub sample: Option<(usize, &'a Mutex<Option<Sample>>)>,
     /// Where to put the final tree of every chaining run.
     pub trees: Option<&'a Mutex<Vec<TreeRow>>>,
+    /// Where to put where every given run's first episode spent its steps.
+    pub first_steps: Option<&'a Mutex<Vec<FirstSteps>>>,
 }
 
 impl<'a> ChainingRuns<'a> {
@@ -241,7 +251,8 @@ impl<'a> ChainingRuns<'a> {
         };
         drop(first);
         if want_given {
-            let (prelearn, which) = (self.prelearn, self.given_options);
+            let (prelearn, which, first_steps) =
+                (self.prelearn, self.given_options, self.first_steps);
             let learned = &learned;
             let given = Condition::from_fn(
                 "given",
@@ -261,8 +272,20 @@ impl<'a> ChainingRuns<'a> {
                     let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
                     let mut env = table_env(table, rules, seed);
                     let mut agent = ChainingAgent::with_options(env.spec(), given, seed, options)?;
-                    for _ in 0..ctx.episodes {
-                        emit(agent.episode(&mut env, None, false)?.record);
+                    for e in 0..ctx.episodes {
+                        let r = agent.episode(&mut env, None, false)?;
+                        if e == 0
+                            && let Some(rows) = first_steps
+                            && let Ok(mut rows) = rows.lock()
+                        {
+                            rows.push(FirstSteps {
+                                run: ctx.run,
+                                ret: r.record.ret,
+                                steps: r.record.steps,
+                                split: r.split,
+                            });
+                        }
+                        emit(r.record);
                     }
                     Ok::<(), ChainingError>(())
                 },

@@ -126,6 +126,7 @@ pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
         given_options: a.given_options,
         sample: None,
         trees: None,
+        first_steps: None,
     };
     let result = runs.run(&a.conditions, vec![cst], &a.harness)?;
     let elapsed = started.elapsed().as_secs_f64();

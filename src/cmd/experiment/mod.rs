@@ -11,6 +11,7 @@ mod cst_agents;
 mod cst_initiation;
 mod cst_segment;
 mod flat;
+mod given_steps;
 mod playroom;
 mod playroom_skill;
 mod starts;

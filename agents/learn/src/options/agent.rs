@@ -378,6 +378,11 @@ impl OptionAgent {
         &self.init_now
     }
 
+    /// Whether the task policy may choose some admitted option at the current state.
+    pub fn option_available(&self) -> bool {
+        self.mask[self.primitives..].iter().any(|&m| m)
+    }
+
     /// The same for the state the last observed step started from.
     pub fn initiation_before(&self) -> &[bool] {
         &self.init_before
