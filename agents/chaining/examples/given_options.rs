@@ -2,7 +2,8 @@
 //! one chaining run exactly as the experiment does (same table, rules, run seed, config), hands
 //! its final options to a fresh agent as the given condition does, and prints what the options
 //! are and what the given agent does with them in its first episodes. Every 25 chaining
-//! episodes it prints each option's successes and executions since the last such line; for
+//! episodes it prints each option's successes and executions since the last such line, and
+//! the chaining agent's steps split the same way as the given agent's; for
 //! each given episode, where the steps went: primitive steps outside every admitted set,
 //! primitive steps inside one, and steps under options, with their executions and failures.
 //!
@@ -72,8 +73,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed)?;
     let mut last = None;
     let mut counted: Vec<(u32, u32)> = Vec::new();
+    // Primitive steps outside every set, inside one, and option steps since the last line.
+    let mut split = [0u64; 3];
     for e in 0..episodes {
         let r = agent.episode(&mut env, None, e + 1 == episodes)?;
+        split[0] += r.split.outside;
+        split[1] += r.split.inside;
+        split[2] += r.split.options;
         if e % 25 == 24 || e + 1 == episodes {
             // Each option's successes / executions since the last line.
             let window: Vec<String> = agent
@@ -93,12 +99,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 .map(|n| (n.executions, n.successes))
                 .collect();
             println!(
-                "chaining episode {e}: return {:.0}, steps {}, options {}; succeeded/executed: {}",
+                "chaining episode {e}: return {:.0}, steps {}, options {}; steps primitive \
+                 outside/inside every set, under options: {split:?}; succeeded/executed: {}",
                 r.record.ret,
                 r.record.steps,
                 agent.tree().nodes.len(),
                 window.join(", ")
             );
+            split = [0; 3];
         }
         last = r.trace;
     }

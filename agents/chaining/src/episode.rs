@@ -37,6 +37,7 @@ pub struct StepSplit {
 pub struct EpisodeReport {
     /// Return, steps and executions per skill id.
     pub record: EpisodeRecord,
+    /// Where the steps went.
     pub split: StepSplit,
     pub changes: TreeChanges,
     /// Every state with its option, and the final state with `None`, if asked for.

@@ -236,12 +236,16 @@ fn initiation_sets_mask_the_options() {
     let slot = agent.add_option(goal_option(50, 6));
     agent.admit(slot, 1e6).unwrap();
     right_half_only(&mut agent, slot);
+    // Untrained (true everywhere) but never admitted: it masks nothing in.
+    agent.add_option(goal_option(50, 7));
     // Despite its huge value the option is unavailable at 0.1, available at 0.9.
     assert!(matches!(
         agent.begin(&[0.1]).unwrap().choice,
         Choice::Primitive(_)
     ));
+    assert!(!agent.option_available());
     assert_eq!(agent.begin(&[0.9]).unwrap().choice, Choice::Option(slot));
+    assert!(agent.option_available());
 }
 
 #[test]
