@@ -147,6 +147,10 @@ pub struct ChainingArgs {
     /// (default): the task's α.
     #[arg(long)]
     pub option_success_step: Option<f64>,
+    /// A converged option's execution ends, failed, on its first step out of its initiation
+    /// set (default false: at its target or after s_max steps, the seed).
+    #[arg(long)]
+    pub option_end_outside: Option<bool>,
     /// Initiation classifier: keep training a set after it has converged (true, the seed's
     /// reading, default) or freeze it then (false).
     #[arg(long)]
@@ -229,6 +233,7 @@ impl ChainingArgs {
         set(&mut c.initiation.weighting, self.weighting.map(Into::into));
         set(&mut c.option.failure_step, self.option_failure_step);
         set(&mut c.option.success_step, self.option_success_step);
+        set(&mut c.option.end_outside, self.option_end_outside);
         Ok(c)
     }
 }

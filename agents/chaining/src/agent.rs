@@ -225,12 +225,25 @@ impl ChainingAgent {
                 .nodes
                 .get(slot)
                 .is_some_and(SkillNode::converged);
-            if converged && agent.cfg.option.off_policy == OffPolicy::UntilConverged {
-                agent.inner.set_off_policy_everywhere(slot, false)?;
+            if converged {
+                agent.settle(slot)?;
             }
         }
         agent.tree = learned.tree;
         Ok(agent)
+    }
+
+    /// What changes for an option once its initiation set has converged (here, or in the agent
+    /// it was learned by): with `until-converged` it learns in its set only from now on, and
+    /// with `end_outside` its executions end where they leave the set.
+    fn settle(&mut self, slot: usize) -> Result<(), ChainingError> {
+        if self.cfg.option.off_policy == OffPolicy::UntilConverged {
+            self.inner.set_off_policy_everywhere(slot, false)?;
+        }
+        if self.cfg.option.end_outside {
+            self.inner.set_end_outside(slot, true)?;
+        }
+        Ok(())
     }
 
     /// Takes the learned options out (see [`with_options`](Self::with_options)).
@@ -631,9 +644,7 @@ impl ChainingAgent {
                     let failed = node.executions > node.successes;
                     if passed && node.positives > 0 && (failed || !i.converge_after_failure) {
                         classifier.set_max_distance(Some(i.max_distance));
-                        if self.cfg.option.off_policy == OffPolicy::UntilConverged {
-                            self.inner.set_off_policy_everywhere(n, false)?;
-                        }
+                        self.settle(n)?;
                         self.tree.nodes[n].stage = Stage::Converged {
                             episode: self.episode,
                         };

@@ -80,6 +80,12 @@ pub struct OptionConfig {
     pub failure_step: f64,
     /// The same after a successful execution (0: off, the seed).
     pub success_step: f64,
+    /// A converged option's execution ends, failed, on the first step out of its initiation
+    /// set instead of running on to s_max (not in the seed, whose options end at their target
+    /// or after s_max steps). Every state of a successful execution is a positive example,
+    /// so a converged set holds the paths the option has succeeded along; off them it is
+    /// stopped near the set rather than after carrying the ball elsewhere.
+    pub end_outside: bool,
 }
 
 /// Which transitions (taken by the task policy or by another option) an option learns from.
@@ -130,6 +136,7 @@ impl Default for OptionConfig {
             off_policy: OffPolicy::Set,
             failure_step: 0.0,
             success_step: 0.0,
+            end_outside: false,
         }
     }
 }
@@ -352,7 +359,7 @@ mod tests {
 
     #[test]
     fn toml_overrides_and_errors() {
-        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\nsuccess_step = 0.5\n\n\
+        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\nsuccess_step = 0.5\nend_outside = true\n\n\
              [initiation]\nconverge_after_failure = true\n";
         let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
         assert_eq!(c.tree.gestation, 4);
@@ -360,6 +367,8 @@ mod tests {
         assert_eq!(c.option.off_policy, OffPolicy::Everywhere);
         assert_eq!(c.option.failure_step, 1.0);
         assert_eq!(c.option.success_step, 0.5);
+        assert!(c.option.end_outside);
+        assert!(!ChainingConfig::pinball().option.end_outside);
         assert!(c.initiation.converge_after_failure);
         assert_eq!(c.task.order, 5, "unset fields keep the base");
         assert_eq!(c.tree.max_skill_steps, 250);

@@ -269,14 +269,16 @@ fn examples_after_convergence(
     None
 }
 
-/// Seed `seed` with options learning everywhere until converged: checks every episode that
-/// exactly the unconverged nodes learn everywhere, up to `episodes` episodes or until a
-/// converged and an unconverged node have both been seen; returns the agent if one converged.
+/// Seed `seed` with options learning everywhere until converged and ending outside their sets
+/// once converged: checks every episode that exactly the unconverged nodes learn everywhere
+/// and exactly the converged ones end outside, up to `episodes` episodes or until a converged
+/// and an unconverged node have both been seen; returns the agent if one converged.
 fn until_converged(seed: u64, episodes: usize) -> Option<(ChainingAgent, Pinball)> {
     let mut env = table("simple", seed);
     let mut cfg = config();
     cfg.option.initial_value = InitialValue::Backup;
     cfg.option.off_policy = OffPolicy::UntilConverged;
+    cfg.option.end_outside = true;
     cfg.tree.max_branching = Some(1);
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed).unwrap();
     let mut seen = (false, false);
@@ -285,6 +287,8 @@ fn until_converged(seed: u64, episodes: usize) -> Option<(ChainingAgent, Pinball
         for (i, n) in agent.tree().nodes.iter().enumerate() {
             let everywhere = agent.options().off_policy_everywhere(i).unwrap();
             assert_eq!(everywhere, !n.converged(), "seed {seed}, node {i}");
+            let outside = agent.options().end_outside(i).unwrap();
+            assert_eq!(outside, n.converged(), "seed {seed}, node {i}");
             if n.converged() {
                 seen.0 = true;
             } else {
@@ -303,13 +307,15 @@ fn options_learn_everywhere_until_their_sets_converge_when_asked() {
     let (agent, env) = (1..8)
         .find_map(|seed| until_converged(seed, 120))
         .expect("no seed converged a set in 120 episodes");
-    // Given to a fresh agent, the converged options learn in their sets only.
+    // Given to a fresh agent, the converged options learn in their sets only and end outside
+    // them.
     let cfg = *agent.config();
     let learned = agent.into_options().converged_only();
     let n = learned.tree().nodes.len();
     let given = ChainingAgent::with_options(env.spec(), cfg, 2, learned).unwrap();
     assert!(n > 0);
     assert!((0..n).all(|i| !given.options().off_policy_everywhere(i).unwrap()));
+    assert!((0..n).all(|i| given.options().end_outside(i).unwrap()));
 }
 
 #[test]

@@ -159,6 +159,46 @@ fn failed_executions_are_reported_and_not_learned_from() {
 }
 
 #[test]
+fn an_execution_set_to_end_outside_its_set_fails_on_the_step_that_leaves_it() {
+    // The set is x ≥ 0.5; the option's policy starts untrained. Per start, the first
+    // execution's states with and without `end_outside`.
+    let first_run = |end_outside: bool, x0: f64, seed: u64| {
+        let mut agent = OptionAgent::new(task_agent(seed), OptionAgentConfig::default());
+        let slot = agent.add_option(goal_option(30, seed));
+        agent.admit(slot, 1e6).unwrap();
+        right_half_only(&mut agent, slot);
+        agent.set_end_outside(slot, end_outside).unwrap();
+        assert_eq!(agent.end_outside(slot).unwrap(), end_outside);
+        let (_, ends) = episode(&mut agent, x0);
+        ends.into_iter().next().unwrap()
+    };
+    let mut left = 0;
+    for seed in 0..8u32 {
+        let x0 = 0.55 + 0.05 * f64::from(seed % 3);
+        let seed = u64::from(seed);
+        let end = first_run(true, x0, seed);
+        let free = first_run(false, x0, seed);
+        // Every state it acted in was inside the set.
+        assert!(end.states.iter().all(|s| s[0] >= 0.5), "{:?}", end.states);
+        match end.reason {
+            EndReason::LeftSet => {
+                left += 1;
+                // The same execution without it goes on past the set.
+                assert_ne!(free.reason, EndReason::LeftSet);
+                assert!(free.states.len() > end.states.len());
+                assert_eq!(free.states[..end.states.len()], end.states[..]);
+            }
+            EndReason::Triggered => assert_eq!(free, end),
+            EndReason::TimedOut => panic!("timed out inside the set: {:?}", end.states),
+        }
+    }
+    assert!(left > 0, "no execution left the set");
+    let mut agent = OptionAgent::new(task_agent(1), OptionAgentConfig::default());
+    assert!(agent.set_end_outside(3, true).is_err());
+    assert!(agent.end_outside(0).is_err());
+}
+
+#[test]
 fn a_failure_step_sets_the_task_value_at_the_failed_start_to_the_executions_return() {
     // From x = 0 an option limited to 2 steps fails; the task then continues from x2.
     let run = |failure_step: Option<f64>| {

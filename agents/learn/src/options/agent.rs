@@ -95,6 +95,9 @@ pub enum EndReason {
     Triggered,
     /// s_max steps without reaching the target: failure.
     TimedOut,
+    /// The state left the option's effective initiation set before the target fired (only
+    /// for slots set to [`end_outside`](OptionAgent::set_end_outside)): failure.
+    LeftSet,
 }
 
 /// A finished option execution.
@@ -144,6 +147,8 @@ struct Slot {
     /// Learns off-policy from outside its own set (see
     /// [`OptionAgentConfig::off_policy_everywhere`], the default for new slots).
     everywhere: bool,
+    /// An execution ends, failed, on a step out of the option's effective set.
+    end_outside: bool,
 }
 
 /// How an option is linked to the others in a skill tree.
@@ -316,6 +321,7 @@ impl OptionAgent {
             target: None,
             excluded: Vec::new(),
             everywhere: self.cfg.off_policy_everywhere,
+            end_outside: false,
         });
         self.raw.push(false);
         self.init_before.push(false);
@@ -423,6 +429,27 @@ impl OptionAgent {
     /// An unknown slot.
     pub fn off_policy_everywhere(&self, slot: usize) -> Result<bool, LearnError> {
         Ok(self.slot(slot)?.everywhere)
+    }
+
+    /// Whether an execution of `slot` ends, failed, on a step that leaves its effective
+    /// initiation set (before its target fires), from now on. Off for new slots: the seed's
+    /// options end at their target or after s_max steps.
+    ///
+    /// # Errors
+    /// An unknown slot.
+    pub fn set_end_outside(&mut self, slot: usize, on: bool) -> Result<(), LearnError> {
+        self.slot(slot)?;
+        self.slots[slot].end_outside = on;
+        Ok(())
+    }
+
+    /// Whether `slot`'s executions end outside its set (see
+    /// [`set_end_outside`](Self::set_end_outside)).
+    ///
+    /// # Errors
+    /// An unknown slot.
+    pub fn end_outside(&self, slot: usize) -> Result<bool, LearnError> {
+        Ok(self.slot(slot)?.end_outside)
     }
 
     /// Adds the option in `slot` to the task action set with Q(s, o) = `initial_value`
@@ -608,6 +635,7 @@ impl OptionAgent {
         let mut ended = None;
         if let Some(mut run) = self.run.take() {
             let triggered = self.target_fired(run.slot, next_state, terminal)?;
+            let left = self.slots[run.slot].end_outside && !self.init_now[run.slot];
             let option = &mut self.slots[run.slot].option;
             let r_o = option.reward(reward, triggered);
             let absorbing = triggered || terminal;
@@ -629,6 +657,8 @@ impl OptionAgent {
                 Some(EndReason::Triggered)
             } else if ret.duration() >= option.max_steps() {
                 Some(EndReason::TimedOut)
+            } else if left {
+                Some(EndReason::LeftSet)
             } else {
                 None
             };
@@ -661,7 +691,7 @@ impl OptionAgent {
             None => (reward, 1),
         };
         let kappa = match &ended {
-            Some((EndReason::TimedOut, _, _)) => self.cfg.failure_step,
+            Some((EndReason::TimedOut | EndReason::LeftSet, _, _)) => self.cfg.failure_step,
             Some((EndReason::Triggered, _, _)) => self.cfg.success_step,
             None => None,
         };
