@@ -151,6 +151,10 @@ pub struct ChainingArgs {
     /// set (default false: at its target or after s_max steps, the seed).
     #[arg(long)]
     pub option_end_outside: Option<bool>,
+    /// A converged option may be started only within this distance of one of its positive
+    /// examples (default: anywhere in its set, the seed).
+    #[arg(long)]
+    pub option_start_distance: Option<f64>,
     /// Initiation classifier: keep training a set after it has converged (true, the seed's
     /// reading, default) or freeze it then (false).
     #[arg(long)]
@@ -234,6 +238,9 @@ impl ChainingArgs {
         set(&mut c.option.failure_step, self.option_failure_step);
         set(&mut c.option.success_step, self.option_success_step);
         set(&mut c.option.end_outside, self.option_end_outside);
+        if let Some(d) = self.option_start_distance {
+            c.option.start_distance = Some(d);
+        }
         Ok(c)
     }
 }

@@ -157,6 +157,13 @@ impl ChainingAgent {
         };
         let failure_step = step("failure_step", cfg.option.failure_step)?;
         let success_step = step("success_step", cfg.option.success_step)?;
+        if let Some(d) = cfg.option.start_distance
+            && !(d.is_finite() && d >= 0.0)
+        {
+            return Err(ChainingError::Parameter(format!(
+                "option start_distance = {d}: must be finite and ≥ 0"
+            )));
+        }
         let actions = names.len();
         let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
         // The task learner takes the seed itself, so that until its first option is admitted
@@ -234,14 +241,18 @@ impl ChainingAgent {
     }
 
     /// What changes for an option once its initiation set has converged (here, or in the agent
-    /// it was learned by): with `until-converged` it learns in its set only from now on, and
-    /// with `end_outside` its executions end where they leave the set.
+    /// it was learned by): with `until-converged` it learns in its set only from now on, with
+    /// `end_outside` its executions end where they leave the set, and with `start_distance`
+    /// it is started only that near one of its positive examples.
     fn settle(&mut self, slot: usize) -> Result<(), ChainingError> {
         if self.cfg.option.off_policy == OffPolicy::UntilConverged {
             self.inner.set_off_policy_everywhere(slot, false)?;
         }
         if self.cfg.option.end_outside {
             self.inner.set_end_outside(slot, true)?;
+        }
+        if let Some(d) = self.cfg.option.start_distance {
+            self.inner.set_start_distance(slot, Some(d))?;
         }
         Ok(())
     }

@@ -86,6 +86,11 @@ pub struct OptionConfig {
     /// so a converged set holds the paths the option has succeeded along; off them it is
     /// stopped near the set rather than after carrying the ball elsewhere.
     pub end_outside: bool,
+    /// A converged option may be started only within this distance (raw state) of one of its
+    /// positive examples, less than the δ_max that bounds its set (not in the seed; `None`:
+    /// anywhere in its set). The set stays the target of its children, so they hand the
+    /// ball over at the set's rim, and the task starts the option further in.
+    pub start_distance: Option<f64>,
 }
 
 /// Which transitions (taken by the task policy or by another option) an option learns from.
@@ -137,6 +142,7 @@ impl Default for OptionConfig {
             failure_step: 0.0,
             success_step: 0.0,
             end_outside: false,
+            start_distance: None,
         }
     }
 }
@@ -359,7 +365,7 @@ mod tests {
 
     #[test]
     fn toml_overrides_and_errors() {
-        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\nsuccess_step = 0.5\nend_outside = true\n\n\
+        let text = "[tree]\ngestation = 4\n\n[option]\nalpha = 0.001\noff_policy = \"everywhere\"\nfailure_step = 1.0\nsuccess_step = 0.5\nend_outside = true\nstart_distance = 0.05\n\n\
              [initiation]\nconverge_after_failure = true\n";
         let c = ChainingConfig::from_toml(text, "x.toml", ChainingConfig::pinball_hard()).unwrap();
         assert_eq!(c.tree.gestation, 4);
@@ -368,6 +374,7 @@ mod tests {
         assert_eq!(c.option.failure_step, 1.0);
         assert_eq!(c.option.success_step, 0.5);
         assert!(c.option.end_outside);
+        assert_eq!(c.option.start_distance, Some(0.05));
         assert!(!ChainingConfig::pinball().option.end_outside);
         assert!(c.initiation.converge_after_failure);
         assert_eq!(c.task.order, 5, "unset fields keep the base");

@@ -115,6 +115,10 @@ impl InitiationClassifier for ChainInitiation {
         self.inner.near_negative(state, d)
     }
 
+    fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
+        self.inner.near_positive(state, d)
+    }
+
     fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
         self.inner.forget_positives_near(state, d)
     }

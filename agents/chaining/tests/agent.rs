@@ -269,16 +269,18 @@ fn examples_after_convergence(
     None
 }
 
-/// Seed `seed` with options learning everywhere until converged and ending outside their sets
-/// once converged: checks every episode that exactly the unconverged nodes learn everywhere
-/// and exactly the converged ones end outside, up to `episodes` episodes or until a converged
-/// and an unconverged node have both been seen; returns the agent if one converged.
+/// Seed `seed` with options learning everywhere until converged, and ending outside their sets
+/// and starting only near their positives once converged: checks every episode that exactly
+/// the unconverged nodes learn everywhere and exactly the converged ones have the other two,
+/// up to `episodes` episodes or until a converged and an unconverged node have both been
+/// seen; returns the agent if one converged.
 fn until_converged(seed: u64, episodes: usize) -> Option<(ChainingAgent, Pinball)> {
     let mut env = table("simple", seed);
     let mut cfg = config();
     cfg.option.initial_value = InitialValue::Backup;
     cfg.option.off_policy = OffPolicy::UntilConverged;
     cfg.option.end_outside = true;
+    cfg.option.start_distance = Some(0.05);
     cfg.tree.max_branching = Some(1);
     let mut agent = ChainingAgent::new(env.spec(), cfg, seed).unwrap();
     let mut seen = (false, false);
@@ -289,6 +291,12 @@ fn until_converged(seed: u64, episodes: usize) -> Option<(ChainingAgent, Pinball
             assert_eq!(everywhere, !n.converged(), "seed {seed}, node {i}");
             let outside = agent.options().end_outside(i).unwrap();
             assert_eq!(outside, n.converged(), "seed {seed}, node {i}");
+            let start = agent.options().start_distance(i).unwrap();
+            assert_eq!(
+                start,
+                n.converged().then_some(0.05),
+                "seed {seed}, node {i}"
+            );
             if n.converged() {
                 seen.0 = true;
             } else {
@@ -316,6 +324,7 @@ fn options_learn_everywhere_until_their_sets_converge_when_asked() {
     assert!(n > 0);
     assert!((0..n).all(|i| !given.options().off_policy_everywhere(i).unwrap()));
     assert!((0..n).all(|i| given.options().end_outside(i).unwrap()));
+    assert!((0..n).all(|i| given.options().start_distance(i).unwrap() == Some(0.05)));
 }
 
 #[test]
@@ -457,6 +466,14 @@ fn a_failure_or_success_step_outside_zero_to_one_is_refused() {
             };
             assert!(err.to_string().contains(name), "{err}");
         }
+    }
+    for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        let mut cfg = config();
+        cfg.option.start_distance = Some(bad);
+        let Err(err) = ChainingAgent::new(env.spec(), cfg, 1) else {
+            panic!("start_distance = {bad} was accepted");
+        };
+        assert!(err.to_string().contains("start_distance"), "{err}");
     }
     let mut cfg = config();
     cfg.option.failure_step = 1.0;

@@ -199,6 +199,32 @@ fn an_execution_set_to_end_outside_its_set_fails_on_the_step_that_leaves_it() {
 }
 
 #[test]
+fn a_start_distance_narrows_where_an_option_starts_not_its_set() {
+    let mut agent = OptionAgent::new(task_agent(5), OptionAgentConfig::default());
+    let slot = agent.add_option(goal_option(50, 6));
+    agent.admit(slot, 1e6).unwrap();
+    // Positives at x = 10/19, 11/19, …, 1; the set is x ≥ 0.5.
+    right_half_only(&mut agent, slot);
+    agent.set_start_distance(slot, Some(0.01)).unwrap();
+    assert_eq!(agent.start_distance(slot).unwrap(), Some(0.01));
+    // 0.55 is in the set but 0.024 from the nearest positive: the huge Q(s, o) cannot start it.
+    assert!(matches!(
+        agent.begin(&[0.55]).unwrap().choice,
+        Choice::Primitive(_)
+    ));
+    assert_eq!(agent.initiation_now(), &[true]);
+    assert!(!agent.option_available());
+    // 0.9 is 0.005 from 17/19.
+    assert_eq!(agent.begin(&[0.9]).unwrap().choice, Choice::Option(slot));
+    agent.set_start_distance(slot, None).unwrap();
+    assert_eq!(agent.begin(&[0.55]).unwrap().choice, Choice::Option(slot));
+    for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        assert!(agent.set_start_distance(slot, Some(bad)).is_err());
+    }
+    assert!(agent.set_start_distance(1, Some(0.1)).is_err());
+}
+
+#[test]
 fn a_failure_step_sets_the_task_value_at_the_failed_start_to_the_executions_return() {
     // From x = 0 an option limited to 2 steps fails; the task then continues from x2.
     let run = |failure_step: Option<f64>| {

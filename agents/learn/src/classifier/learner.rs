@@ -53,6 +53,10 @@ pub trait InitiationClassifier: Debug + Send {
     /// Whether `state` lies within Euclidean distance `d` (raw state) of a negative example.
     fn near_negative(&mut self, state: &[f64], d: f64) -> bool;
 
+    /// Whether `state` lies within Euclidean distance `d` (raw state) of a positive example
+    /// that the δ_max restriction uses.
+    fn near_positive(&mut self, state: &[f64], d: f64) -> bool;
+
     /// Removes the positives within `d` of `state` from the δ_max restriction (they stay
     /// training examples), so that `state` leaves a set restricted to `d`; returns how many.
     fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize;

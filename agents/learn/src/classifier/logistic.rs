@@ -94,11 +94,6 @@ impl LogisticClassifier {
         &self.set.data
     }
 
-    /// Whether `state` lies within `d` (raw state) of a positive example.
-    pub fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
-        self.set.data.near_positive(state, d)
-    }
-
     /// Runs `n` sweeps over the data.
     pub fn sweep(&mut self, n: u32) {
         let (fp, fn_) = self.set.data.fractions();
@@ -170,6 +165,10 @@ impl InitiationClassifier for LogisticClassifier {
 
     fn near_negative(&mut self, state: &[f64], d: f64) -> bool {
         self.set.data.near_negative(state, d)
+    }
+
+    fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
+        self.set.data.near_positive(state, d)
     }
 
     fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {

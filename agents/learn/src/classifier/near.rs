@@ -1,7 +1,9 @@
 //! "Is any stored point within distance d of this state?" in about constant time: a hash grid
 //! over the first (up to) four coordinates with cells of side 2d, so the ball of radius d around
 //! a state meets at most 2^k cells, and the full Euclidean distance is measured only to the
-//! points in them. The grid is rebuilt when a query asks for another d.
+//! points in them. The grid is rebuilt when a query's d is larger than the grid's or less
+//! than a quarter of it, so queries with two radii close to each other (a set's δ_max and a
+//! smaller start radius) share one grid.
 
 use std::collections::HashMap;
 use std::hash::{BuildHasherDefault, Hasher};
@@ -117,16 +119,21 @@ impl PointIndex {
         }
         // Cells of side 2d, unless d is 0 or so small the cell indices would overflow.
         let side = 2.0 * d.max(1e-9);
-        if self.grid.as_ref().is_none_or(|(s, _)| *s != side) {
+        if self
+            .grid
+            .as_ref()
+            .is_none_or(|(s, _)| *s < side || *s > 4.0 * side)
+        {
             let mut grid = Grid::default();
             for (i, p) in self.points.iter().enumerate() {
                 grid.entry(key(&cell(p, side))).or_default().push(i as u32);
             }
             self.grid = Some((side, grid));
         }
-        let Some((_, grid)) = &self.grid else {
+        let Some((side, grid)) = &self.grid else {
             return false;
         };
+        let side = *side;
         let dims = state.len().min(DIMS);
         let (lo, hi) = (cell_offset(state, -d, side), cell_offset(state, d, side));
         let d2 = d * d;
@@ -195,6 +202,30 @@ mod tests {
             for q in &queries {
                 let scan = index.points().iter().any(|p| !far(p, q));
                 prop_assert_eq!(index.any_within(q, d), scan);
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn two_radii_share_a_grid_and_agree_with_a_linear_scan(
+            points in prop::collection::vec(prop::collection::vec(-1.0f64..1.0, 4), 0..60),
+            queries in prop::collection::vec(prop::collection::vec(-1.2f64..1.2, 4), 1..20),
+            d in 0.01f64..0.5,
+            ratio in 0.1f64..1.0,
+        ) {
+            let mut index = PointIndex::new();
+            for p in &points {
+                index.push(p.clone());
+            }
+            let near = |q: &[f64], r: f64| {
+                points.iter().any(|p| {
+                    p.iter().zip(q).map(|(a, b)| (a - b) * (a - b)).sum::<f64>() <= r * r
+                })
+            };
+            for q in &queries {
+                prop_assert_eq!(index.any_within(q, d), near(q, d));
+                prop_assert_eq!(index.any_within(q, d * ratio), near(q, d * ratio));
             }
         }
     }

@@ -214,6 +214,10 @@ impl InitiationClassifier for SvmClassifier {
         self.set.data.near_negative(state, d)
     }
 
+    fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
+        self.set.data.near_positive(state, d)
+    }
+
     fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
         self.set.data.forget_positives_within(state, d)
     }

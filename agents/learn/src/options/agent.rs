@@ -149,6 +149,9 @@ struct Slot {
     everywhere: bool,
     /// An execution ends, failed, on a step out of the option's effective set.
     end_outside: bool,
+    /// The task may start the option only within this distance of one of its positive
+    /// examples (inside its set); its set as a target and exclusion is unchanged.
+    start_distance: Option<f64>,
 }
 
 /// How an option is linked to the others in a skill tree.
@@ -322,6 +325,7 @@ impl OptionAgent {
             excluded: Vec::new(),
             everywhere: self.cfg.off_policy_everywhere,
             end_outside: false,
+            start_distance: None,
         });
         self.raw.push(false);
         self.init_before.push(false);
@@ -452,6 +456,36 @@ impl OptionAgent {
         Ok(self.slot(slot)?.end_outside)
     }
 
+    /// Where the task may start `slot` from now on: inside its effective set and, with
+    /// `Some(d)`, within `d` (raw state) of one of its positive examples; `None` (new slots):
+    /// anywhere in its set. Only starting changes: its set as another option's target, as an
+    /// exclusion and for its own learning stays as it is.
+    ///
+    /// # Errors
+    /// An unknown slot, or a distance that is negative or not finite.
+    pub fn set_start_distance(&mut self, slot: usize, d: Option<f64>) -> Result<(), LearnError> {
+        self.slot(slot)?;
+        if let Some(d) = d
+            && !(d.is_finite() && d >= 0.0)
+        {
+            return Err(LearnError::Parameter {
+                name: "start distance",
+                value: d,
+                reason: "must be finite and ≥ 0",
+            });
+        }
+        self.slots[slot].start_distance = d;
+        Ok(())
+    }
+
+    /// `slot`'s start distance (see [`set_start_distance`](Self::set_start_distance)).
+    ///
+    /// # Errors
+    /// An unknown slot.
+    pub fn start_distance(&self, slot: usize) -> Result<Option<f64>, LearnError> {
+        Ok(self.slot(slot)?.start_distance)
+    }
+
     /// Adds the option in `slot` to the task action set with Q(s, o) = `initial_value`
     /// everywhere; returns its task action index.
     ///
@@ -513,7 +547,10 @@ impl OptionAgent {
             self.init_now[i] = self.raw[i] && self.clear_now[i];
         }
         for (k, &slot) in self.action_slot.iter().enumerate() {
-            self.mask[self.primitives + k] = self.init_now[slot];
+            let s = &mut self.slots[slot];
+            self.mask[self.primitives + k] = self.init_now[slot]
+                && s.start_distance
+                    .is_none_or(|d| s.option.initiation_mut().near_positive(state, d));
         }
         Ok(())
     }
