@@ -9,11 +9,10 @@
 //! sample of the older ones followed by the new batch) in insertion order: p = σ(w·φ_i), w ← w + η c_i (y_i − p) φ_i, with c_i the weight of
 //! example i's class from the current class fractions. The set is {s : w·φ(s) ≥ 0}.
 
-use skillbus_bus::msg::{Classifier, ClassifierKind};
+use skillbus_bus::msg::ClassifierKind;
 
 use super::data::LabelledSet;
-use super::learner::InitiationClassifier;
-use super::linear::LinearSet;
+use super::linear::{LinearClassifier, LinearFit};
 use super::weighting::ClassWeighting;
 use crate::error::LearnError;
 use crate::kernels::{axpy, dot};
@@ -57,133 +56,65 @@ pub fn sigmoid(z: f64) -> f64 {
 }
 
 /// The logistic initiation classifier.
-#[derive(Debug, Clone)]
-pub struct LogisticClassifier {
-    cfg: LogisticConfig,
-    set: LinearSet,
+pub type LogisticClassifier = LinearClassifier<LogisticConfig>;
+
+/// `n` sweeps of weighted stochastic gradient ascent over the examples `data` holds.
+fn sweep(cfg: &LogisticConfig, data: &LabelledSet, w: &mut [f64], n: u32) {
+    let (fp, fn_) = data.fractions();
+    let (cp, cn) = cfg.weighting.weights(fp, fn_);
+    let eta = cfg.learning_rate;
+    for _ in 0..n {
+        for i in 0..data.len() {
+            let (phi, y) = data.example(i);
+            let p = sigmoid(dot(w, phi));
+            let (target, c) = if y { (1.0, cp) } else { (0.0, cn) };
+            axpy(eta * c * (target - p), phi, w);
+        }
+    }
 }
 
-impl LogisticClassifier {
-    /// An untrained classifier over states with these bounds.
-    ///
-    /// # Errors
-    /// Bad bounds, too many features, or η not finite and > 0.
-    pub fn new(
-        bounds: Vec<(f64, f64)>,
-        cfg: LogisticConfig,
-    ) -> Result<LogisticClassifier, LearnError> {
-        if !(cfg.learning_rate.is_finite() && cfg.learning_rate > 0.0) {
-            return Err(LearnError::Parameter {
-                name: "learning_rate",
-                value: cfg.learning_rate,
-                reason: "must be finite and > 0",
-            });
-        }
-        let data = LabelledSet::new(bounds, cfg.degree)?;
-        Ok(LogisticClassifier {
-            cfg,
-            set: LinearSet::new(data),
-        })
-    }
-
-    pub fn config(&self) -> &LogisticConfig {
-        &self.cfg
-    }
-
-    pub fn data(&self) -> &LabelledSet {
-        &self.set.data
-    }
-
+impl LinearClassifier<LogisticConfig> {
     /// Runs `n` sweeps over the data.
     pub fn sweep(&mut self, n: u32) {
-        let (fp, fn_) = self.set.data.fractions();
-        let (cp, cn) = self.cfg.weighting.weights(fp, fn_);
-        let eta = self.cfg.learning_rate;
-        for _ in 0..n {
-            for i in 0..self.set.data.len() {
-                let (phi, y) = self.set.data.example(i);
-                let p = sigmoid(dot(&self.set.w, phi));
-                let (target, c) = if y { (1.0, cp) } else { (0.0, cn) };
-                axpy(eta * c * (target - p), phi, &mut self.set.w);
-            }
-        }
+        let (cfg, data, w) = self.parts();
+        sweep(cfg, data, w, n);
     }
 }
 
-impl InitiationClassifier for LogisticClassifier {
-    /// Adds the point, then k sweeps over all the data (the seed's rule).
-    fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
-        self.set.data.push(state, positive)?;
-        self.sweep(self.cfg.sweeps_per_point);
-        self.set.data.settle();
-        Ok(())
+impl LinearFit for LogisticConfig {
+    const KIND: ClassifierKind = ClassifierKind::Logistic;
+
+    fn degree(&self) -> u32 {
+        self.degree
     }
 
-    /// Adds every point, then k sweeps over all the data once: for a batch (e.g. the states of
-    /// one option execution) this is k·(batch − 1) sweeps fewer than adding them one by one,
-    /// the cost that makes the per-point rule quadratic.
-    fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError> {
-        let mut result = Ok(());
-        for (s, y) in examples {
-            if let Err(e) = self.set.data.push(s, *y) {
-                result = Err(e);
-                break;
-            }
-        }
-        self.sweep(self.cfg.sweeps_per_point);
-        self.set.data.settle();
-        result
-    }
-
-    fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
-        self.set.predict(state, self.cfg.max_distance)
-    }
-
-    fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
-        self.set.score(state)
-    }
-
-    fn examples(&self) -> usize {
-        self.set.data.seen()
-    }
-
-    fn weights(&self) -> &[f64] {
-        self.set.weights()
-    }
-
-    fn to_msg(&self) -> Classifier {
-        self.set.to_msg(
-            ClassifierKind::Logistic,
-            self.cfg.degree,
-            self.cfg.max_distance,
-        )
-    }
-
-    fn bound_training(&mut self, per_class: Option<usize>) {
-        self.set.data.bound(per_class);
-    }
-
-    fn near_negative(&mut self, state: &[f64], d: f64) -> bool {
-        self.set.data.near_negative(state, d)
-    }
-
-    fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
-        self.set.data.near_positive(state, d)
-    }
-
-    fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
-        self.set.data.forget_positives_within(state, d)
+    fn max_distance(&self) -> Option<f64> {
+        self.max_distance
     }
 
     fn set_max_distance(&mut self, d: Option<f64>) {
-        self.cfg.max_distance = d;
+        self.max_distance = d;
     }
 
-    fn mark(&mut self) {
-        self.set.mark();
+    /// η must be finite and > 0.
+    fn check(&self) -> Result<(), LearnError> {
+        if self.learning_rate.is_finite() && self.learning_rate > 0.0 {
+            Ok(())
+        } else {
+            Err(LearnError::Parameter {
+                name: "learning_rate",
+                value: self.learning_rate,
+                reason: "must be finite and > 0",
+            })
+        }
     }
 
-    fn weight_change(&self) -> f64 {
-        self.set.weight_change()
+    /// k sweeps over all the data held, after one new point (the seed's rule) or after a
+    /// batch (e.g. the states of one option execution): for a batch that is k·(batch − 1)
+    /// sweeps fewer than adding its points one by one, the cost that makes the per-point rule
+    /// quadratic.
+    fn fit(&self, data: &LabelledSet, w: &mut [f64]) -> Result<(), LearnError> {
+        sweep(self, data, w, self.sweeps_per_point);
+        Ok(())
     }
 }

@@ -16,6 +16,7 @@ mod weighting;
 pub use data::LabelledSet;
 pub use eval::{ClassifierError, accepts, score};
 pub use learner::{ConvergenceTest, InitiationClassifier, mean_abs_change};
+pub use linear::{LinearClassifier, LinearFit};
 pub use logistic::{LogisticClassifier, LogisticConfig, sigmoid};
 pub use near::PointIndex;
 pub use reservoir::{Place, Reservoir};

@@ -17,11 +17,10 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use skillbus_bus::msg::{Classifier, ClassifierKind};
+use skillbus_bus::msg::ClassifierKind;
 
 use super::data::LabelledSet;
-use super::learner::InitiationClassifier;
-use super::linear::LinearSet;
+use super::linear::{LinearClassifier, LinearFit};
 use super::weighting::ClassWeighting;
 use crate::error::LearnError;
 
@@ -49,49 +48,50 @@ impl Default for SvmConfig {
 }
 
 /// The SVM initiation classifier.
-#[derive(Debug, Clone)]
-pub struct SvmClassifier {
-    cfg: SvmConfig,
-    set: LinearSet,
-}
+pub type SvmClassifier = LinearClassifier<SvmConfig>;
 
-impl SvmClassifier {
-    /// An untrained classifier over states with these bounds.
-    ///
-    /// # Errors
-    /// Bad bounds, too many features, or C not finite and > 0.
-    pub fn new(bounds: Vec<(f64, f64)>, cfg: SvmConfig) -> Result<SvmClassifier, LearnError> {
-        if !(cfg.c.is_finite() && cfg.c > 0.0) {
-            return Err(LearnError::Parameter {
+impl LinearFit for SvmConfig {
+    const KIND: ClassifierKind = ClassifierKind::Svm;
+
+    fn degree(&self) -> u32 {
+        self.degree
+    }
+
+    fn max_distance(&self) -> Option<f64> {
+        self.max_distance
+    }
+
+    fn set_max_distance(&mut self, d: Option<f64>) {
+        self.max_distance = d;
+    }
+
+    /// C must be finite and > 0.
+    fn check(&self) -> Result<(), LearnError> {
+        if self.c.is_finite() && self.c > 0.0 {
+            Ok(())
+        } else {
+            Err(LearnError::Parameter {
                 name: "c",
-                value: cfg.c,
+                value: self.c,
                 reason: "must be finite and > 0",
-            });
+            })
         }
-        let data = LabelledSet::new(bounds, cfg.degree)?;
-        Ok(SvmClassifier {
-            cfg,
-            set: LinearSet::new(data),
-        })
     }
 
-    pub fn data(&self) -> &LabelledSet {
-        &self.set.data
-    }
-
-    /// Solves the QP on the examples held (all of them unless bounded).
+    /// Solves the QP on the examples held (all of them unless bounded), from scratch: adding
+    /// a batch gives the same set as adding its points one by one.
     ///
     /// # Errors
     /// The solver did not reach a (possibly reduced-accuracy) solution.
-    pub fn fit(&mut self) -> Result<(), LearnError> {
-        let n = self.set.data.len();
+    fn fit(&self, data: &LabelledSet, w: &mut [f64]) -> Result<(), LearnError> {
+        let n = data.len();
         if n == 0 {
             return Ok(());
         }
-        let d = self.set.data.poly().len();
+        let d = data.poly().len();
         let vars = d + 1 + n;
-        let (fp, fneg) = self.set.data.fractions();
-        let (cp, cn) = self.cfg.weighting.weights(fp, fneg);
+        let (fp, fneg) = data.fractions();
+        let (cp, cn) = self.weighting.weights(fp, fneg);
 
         // P = diag(1 on w, 0 on b and ξ), upper triangular CSC.
         let mut p_colptr = Vec::with_capacity(vars + 1);
@@ -106,7 +106,7 @@ impl SvmClassifier {
         let p = CscMatrix::new(vars, vars, p_colptr, p_rows, vec![1.0; d]);
         let mut q = vec![0.0; vars];
         for i in 0..n {
-            q[d + 1 + i] = self.cfg.c * if self.set.data.example(i).1 { cp } else { cn };
+            q[d + 1 + i] = self.c * if data.example(i).1 { cp } else { cn };
         }
 
         // Rows 0..n: −y_i φ_i·w − y_i b − ξ_i + s = −1; rows n..2n: −ξ_i + s = 0; s ≥ 0.
@@ -117,7 +117,7 @@ impl SvmClassifier {
         let sign = |y: bool| if y { 1.0 } else { -1.0 };
         for j in 0..d {
             for i in 0..n {
-                let (phi, y) = self.set.data.example(i);
+                let (phi, y) = data.example(i);
                 if phi[j] != 0.0 {
                     rows.push(i);
                     vals.push(-sign(y) * phi[j]);
@@ -127,7 +127,7 @@ impl SvmClassifier {
         }
         for i in 0..n {
             rows.push(i);
-            vals.push(-sign(self.set.data.example(i).1));
+            vals.push(-sign(data.example(i).1));
         }
         colptr.push(rows.len());
         for i in 0..n {
@@ -160,77 +160,8 @@ impl SvmClassifier {
                 });
             }
         }
-        self.set.w.copy_from_slice(&sol.x[..d]);
-        self.set.w[0] += sol.x[d];
+        w.copy_from_slice(&sol.x[..d]);
+        w[0] += sol.x[d];
         Ok(())
-    }
-}
-
-impl InitiationClassifier for SvmClassifier {
-    /// Adds the point and re-solves the QP.
-    fn add_example(&mut self, state: &[f64], positive: bool) -> Result<(), LearnError> {
-        self.set.data.push(state, positive)?;
-        let fitted = self.fit();
-        self.set.data.settle();
-        fitted
-    }
-
-    /// Adds every point and re-solves once (the same result as adding them one by one).
-    fn add_examples(&mut self, examples: &[(Vec<f64>, bool)]) -> Result<(), LearnError> {
-        let pushed = examples
-            .iter()
-            .try_for_each(|(s, y)| self.set.data.push(s, *y));
-        let fitted = self.fit();
-        self.set.data.settle();
-        fitted.and(pushed)
-    }
-
-    fn predict(&mut self, state: &[f64]) -> Result<bool, LearnError> {
-        self.set.predict(state, self.cfg.max_distance)
-    }
-
-    fn score(&mut self, state: &[f64]) -> Result<f64, LearnError> {
-        self.set.score(state)
-    }
-
-    fn examples(&self) -> usize {
-        self.set.data.seen()
-    }
-
-    fn weights(&self) -> &[f64] {
-        self.set.weights()
-    }
-
-    fn to_msg(&self) -> Classifier {
-        self.set
-            .to_msg(ClassifierKind::Svm, self.cfg.degree, self.cfg.max_distance)
-    }
-
-    fn bound_training(&mut self, per_class: Option<usize>) {
-        self.set.data.bound(per_class);
-    }
-
-    fn near_negative(&mut self, state: &[f64], d: f64) -> bool {
-        self.set.data.near_negative(state, d)
-    }
-
-    fn near_positive(&mut self, state: &[f64], d: f64) -> bool {
-        self.set.data.near_positive(state, d)
-    }
-
-    fn forget_positives_near(&mut self, state: &[f64], d: f64) -> usize {
-        self.set.data.forget_positives_within(state, d)
-    }
-
-    fn set_max_distance(&mut self, d: Option<f64>) {
-        self.cfg.max_distance = d;
-    }
-
-    fn mark(&mut self) {
-        self.set.mark();
-    }
-
-    fn weight_change(&self) -> f64 {
-        self.set.weight_change()
     }
 }
