@@ -18,7 +18,7 @@ use skillbus_bus::msg::{
     Abstraction, LibrarySource, SelectionParams, SelectionReply, SelectionRequest, SelectionSetup,
     StateFeature, Trajectory,
 };
-use skillbus_bus::{Bus, BusConfig, Name};
+use skillbus_bus::{Bus, Name};
 use skillbus_sim::playroom::{
     OptionTarget, Playroom, PlayroomOptions, SamplePolicy, abstraction_library, option_trajectory,
 };
@@ -28,20 +28,7 @@ const WAIT: Duration = Duration::from_secs(20);
 /// A server and a client session on a namespace of their own.
 fn pair(test: &str) -> (Bus, Bus) {
     let ns = Name::new("namespace", format!("select-{test}-{}", std::process::id())).unwrap();
-    let server = Bus::open(&BusConfig {
-        namespace: ns.clone(),
-        listen: vec!["tcp/127.0.0.1:0".into()],
-        ..BusConfig::default()
-    })
-    .unwrap();
-    let client = Bus::open(&BusConfig {
-        namespace: ns,
-        connect: server.locators(),
-        listen: vec!["tcp/127.0.0.1:0".into()],
-        ..BusConfig::default()
-    })
-    .unwrap();
-    (server, client)
+    Bus::loopback_pair(&ns).unwrap()
 }
 
 fn target(name: &str) -> OptionTarget {

@@ -14,7 +14,7 @@ use skillbus_bus::msg::{
     FourierKind, FourierSpec, ModelLibrary, SegmentParams, SegmentReply, SegmentRequest, SkillDef,
     Trajectory,
 };
-use skillbus_bus::{Bus, BusConfig, Name};
+use skillbus_bus::{Bus, Name};
 use skillbus_cst::service::{CstService, ServiceConfig, StreamConfig, Streamer, segment};
 use skillbus_cst::synthetic::{Skill, abstractions, located_demonstration};
 
@@ -23,20 +23,7 @@ const VARS: usize = 4;
 
 fn pair(test: &str) -> (Bus, Bus) {
     let ns = Name::new("namespace", format!("cst-{test}-{}", std::process::id())).unwrap();
-    let server = Bus::open(&BusConfig {
-        namespace: ns.clone(),
-        listen: vec!["tcp/127.0.0.1:0".into()],
-        ..BusConfig::default()
-    })
-    .unwrap();
-    let client = Bus::open(&BusConfig {
-        namespace: ns,
-        connect: server.locators(),
-        listen: vec!["tcp/127.0.0.1:0".into()],
-        ..BusConfig::default()
-    })
-    .unwrap();
-    (server, client)
+    Bus::loopback_pair(&ns).unwrap()
 }
 
 fn params() -> SegmentParams {

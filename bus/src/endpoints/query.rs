@@ -297,24 +297,12 @@ mod tests {
 
     use crate::BusError;
     use crate::keys::Name;
-    use crate::session::{Bus, BusConfig};
+    use crate::session::Bus;
 
     #[test]
     fn timeout_no_responder_and_remote_errors_are_told_apart() {
         let ns = Name::new("namespace", format!("query-errors-{}", std::process::id())).unwrap();
-        let server = Bus::open(&BusConfig {
-            namespace: ns.clone(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })
-        .unwrap();
-        let client = Bus::open(&BusConfig {
-            namespace: ns,
-            connect: server.locators(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })
-        .unwrap();
+        let (server, client) = Bus::loopback_pair(&ns).unwrap();
         let base = format!("skillbus/{}/test", server.keys().namespace());
         let _slow = server
             .serve(

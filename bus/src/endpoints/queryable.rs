@@ -228,24 +228,10 @@ mod tests {
     use std::time::Duration;
 
     use crate::keys::Name;
-    use crate::session::{Bus, BusConfig};
+    use crate::session::Bus;
 
     fn pair(ns: &str) -> (Bus, Bus) {
-        let namespace = Name::new("namespace", ns).unwrap();
-        let a = Bus::open(&BusConfig {
-            namespace: namespace.clone(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })
-        .unwrap();
-        let b = Bus::open(&BusConfig {
-            namespace,
-            connect: a.locators(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })
-        .unwrap();
-        (a, b)
+        Bus::loopback_pair(&Name::new("namespace", ns).unwrap()).unwrap()
     }
 
     #[test]

@@ -2,6 +2,7 @@
 //! the view transform shared by the spatial figures (optionally y pointing down, as the Pinball
 //! viewer draws the unit square).
 
+use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -10,6 +11,7 @@ use skillbus_bus::msg::Geometry;
 use super::error::{FigureError, draw_err};
 use super::font::FONT_FAMILY;
 use super::palette::series_color;
+use super::ticks::tick;
 
 /// A 2-D chart over f64 × f64.
 pub(crate) type Chart2d<'a, 'b, DB> =
@@ -41,6 +43,41 @@ impl View {
         } else {
             v
         }
+    }
+
+    /// The chart of a spatial figure over this view on `area`: its axes labelled `x_label`
+    /// and `y_label`, y ticks in state coordinates, no grid, `caption` above it.
+    pub fn chart<'a, DB: DrawingBackend>(
+        &self,
+        area: &'a DrawingArea<DB, Shift>,
+        caption: Option<&str>,
+        x_label: &str,
+        y_label: &str,
+    ) -> Result<Chart2d<'a, 'a, DB>, FigureError> {
+        let mut builder = ChartBuilder::on(area);
+        builder
+            .margin(20)
+            .x_label_area_size(45)
+            .y_label_area_size(55);
+        if let Some(t) = caption {
+            builder.caption(t, (FONT_FAMILY, 22));
+        }
+        let mut chart = builder
+            .build_cartesian_2d(self.x.0..self.x.1, self.y.0..self.y.1)
+            .map_err(draw_err)?;
+        let y_fmt = |v: &f64| tick(self.label_y(*v));
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style((FONT_FAMILY, 14))
+            .axis_desc_style((FONT_FAMILY, 16))
+            .x_label_formatter(&|v| tick(*v))
+            .y_label_formatter(&y_fmt)
+            .draw()
+            .map_err(draw_err)?;
+        Ok(chart)
     }
 }
 

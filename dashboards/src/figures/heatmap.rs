@@ -260,24 +260,7 @@ impl Figure for Heatmap {
         let width = i32::try_from(area.dim_in_pixel().0).unwrap_or(i32::MAX);
         let (main, bar) = area.split_horizontally((width - BAR_WIDTH).max(1));
 
-        let mut chart = ChartBuilder::on(&main)
-            .margin(20)
-            .x_label_area_size(45)
-            .y_label_area_size(55)
-            .build_cartesian_2d(view.x.0..view.x.1, view.y.0..view.y.1)
-            .map_err(draw_err)?;
-        let y_fmt = |v: &f64| tick(view.label_y(*v));
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .label_style((FONT_FAMILY, 14))
-            .axis_desc_style((FONT_FAMILY, 16))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&y_fmt)
-            .draw()
-            .map_err(draw_err)?;
+        let mut chart = view.chart(&main, None, self.x_label.as_str(), self.y_label.as_str())?;
         let (dx, dy) = (
             (g.x_range.1 - g.x_range.0) / g.nx as f64,
             (g.y_range.1 - g.y_range.0) / g.ny as f64,

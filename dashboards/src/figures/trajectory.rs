@@ -12,7 +12,6 @@ use super::geometry::{Obstacles, View, draw_geometry};
 use super::legend::Corner;
 use super::output::Figure;
 use super::palette::series_color;
-use super::ticks::tick;
 
 /// The trajectory figure.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,29 +109,12 @@ impl Figure for TrajectoryFigure {
             y_down: self.y_down,
         };
         root.fill(&WHITE).map_err(draw_err)?;
-        let mut builder = ChartBuilder::on(root);
-        builder
-            .margin(20)
-            .x_label_area_size(45)
-            .y_label_area_size(55);
-        if let Some(t) = &self.title {
-            builder.caption(t, (FONT_FAMILY, 22));
-        }
-        let mut chart = builder
-            .build_cartesian_2d(view.x.0..view.x.1, view.y.0..view.y.1)
-            .map_err(draw_err)?;
-        let y_fmt = |v: &f64| tick(view.label_y(*v));
-        chart
-            .configure_mesh()
-            .disable_mesh()
-            .x_desc(self.x_label.as_str())
-            .y_desc(self.y_label.as_str())
-            .label_style((FONT_FAMILY, 14))
-            .axis_desc_style((FONT_FAMILY, 16))
-            .x_label_formatter(&|v| tick(*v))
-            .y_label_formatter(&y_fmt)
-            .draw()
-            .map_err(draw_err)?;
+        let mut chart = view.chart(
+            root,
+            self.title.as_deref(),
+            self.x_label.as_str(),
+            self.y_label.as_str(),
+        )?;
         draw_geometry(&mut chart, &self.geometry, &view, Obstacles::Filled)?;
 
         let labels = self.labels();
