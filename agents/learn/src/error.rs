@@ -89,6 +89,19 @@ pub(crate) fn check_range(
     }
 }
 
+/// Checks that `value` is finite and > 0 (a learning rate, a penalty).
+pub(crate) fn check_positive(name: &'static str, value: f64) -> Result<(), LearnError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(LearnError::Parameter {
+            name,
+            value,
+            reason: "must be finite and > 0",
+        })
+    }
+}
+
 /// Checks a slice length.
 pub(crate) fn check_len(what: &'static str, got: usize, expected: usize) -> Result<(), LearnError> {
     if got == expected {

@@ -14,7 +14,7 @@ use skillbus_bus::msg::ClassifierKind;
 use super::data::LabelledSet;
 use super::linear::{LinearClassifier, LinearFit};
 use super::weighting::ClassWeighting;
-use crate::error::LearnError;
+use crate::error::{LearnError, check_positive};
 use crate::kernels::{axpy, dot};
 
 /// Parameters of the logistic classifier; `Default` is the seed's Table 3.1.
@@ -98,15 +98,7 @@ impl LinearFit for LogisticConfig {
 
     /// η must be finite and > 0.
     fn check(&self) -> Result<(), LearnError> {
-        if self.learning_rate.is_finite() && self.learning_rate > 0.0 {
-            Ok(())
-        } else {
-            Err(LearnError::Parameter {
-                name: "learning_rate",
-                value: self.learning_rate,
-                reason: "must be finite and > 0",
-            })
-        }
+        check_positive("learning_rate", self.learning_rate)
     }
 
     /// k sweeps over all the data held, after one new point (the seed's rule) or after a

@@ -22,7 +22,7 @@ use skillbus_bus::msg::ClassifierKind;
 use super::data::LabelledSet;
 use super::linear::{LinearClassifier, LinearFit};
 use super::weighting::ClassWeighting;
-use crate::error::LearnError;
+use crate::error::{LearnError, check_positive};
 
 /// Parameters of the SVM classifier.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -67,15 +67,7 @@ impl LinearFit for SvmConfig {
 
     /// C must be finite and > 0.
     fn check(&self) -> Result<(), LearnError> {
-        if self.c.is_finite() && self.c > 0.0 {
-            Ok(())
-        } else {
-            Err(LearnError::Parameter {
-                name: "c",
-                value: self.c,
-                reason: "must be finite and > 0",
-            })
-        }
+        check_positive("c", self.c)
     }
 
     /// Solves the QP on the examples held (all of them unless bounded), from scratch: adding

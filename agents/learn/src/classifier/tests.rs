@@ -64,6 +64,35 @@ fn seed_parameters_and_feature_count() {
 }
 
 #[test]
+fn bad_settings_are_refused_by_name() {
+    for eta in [0.0, -0.1, f64::NAN] {
+        let bad = LogisticConfig {
+            learning_rate: eta,
+            ..LogisticConfig::default()
+        };
+        let e = LogisticClassifier::new(UNIT.to_vec(), bad).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                LearnError::Parameter {
+                    name: "learning_rate",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
+    for c in [0.0, f64::INFINITY] {
+        let bad = SvmConfig {
+            c,
+            ..SvmConfig::default()
+        };
+        let e = SvmClassifier::new(UNIT.to_vec(), bad).unwrap_err();
+        assert!(matches!(e, LearnError::Parameter { name: "c", .. }), "{e}");
+    }
+}
+
+#[test]
 fn true_everywhere_before_data() {
     let mut l = logistic(ClassWeighting::Seed);
     let mut s = SvmClassifier::new(UNIT.to_vec(), SvmConfig::default()).unwrap();

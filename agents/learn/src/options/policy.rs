@@ -9,7 +9,7 @@ use skillbus_bus::msg::LinearPolicy;
 use crate::abstraction::AbstractionMap;
 use crate::basis::Basis;
 use crate::encoder::StateEncoder;
-use crate::error::{LearnError, check_len, check_range};
+use crate::error::{LearnError, check_len, check_positive, check_range};
 use crate::fourier::FourierBasis;
 use crate::qfunction::QFunction;
 use crate::td::{discount, epsilon_greedy, greedy};
@@ -56,13 +56,7 @@ impl OptionPolicy {
         cfg: OptionPolicyConfig,
         seed: u64,
     ) -> Result<OptionPolicy, LearnError> {
-        if !(cfg.alpha.is_finite() && cfg.alpha > 0.0) {
-            return Err(LearnError::Parameter {
-                name: "alpha",
-                value: cfg.alpha,
-                reason: "must be finite and > 0",
-            });
-        }
+        check_positive("alpha", cfg.alpha)?;
         check_range("gamma", cfg.gamma, 0.0, 1.0)?;
         check_range("epsilon", cfg.epsilon, 0.0, 1.0)?;
         let actions = map.actions().len();

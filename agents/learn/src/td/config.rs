@@ -1,6 +1,6 @@
 //! Parameters of TD control: the method (Sarsa or Watkins Q), α, γ, λ, ε and the trace kind.
 
-use crate::error::{LearnError, check_range};
+use crate::error::{LearnError, check_positive, check_range};
 
 /// Which control algorithm.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -70,13 +70,7 @@ impl TdConfig {
     /// # Errors
     /// α not finite and > 0, or γ, λ, ε outside [0, 1].
     pub fn validate(&self) -> Result<(), LearnError> {
-        if !(self.alpha.is_finite() && self.alpha > 0.0) {
-            return Err(LearnError::Parameter {
-                name: "alpha",
-                value: self.alpha,
-                reason: "must be finite and > 0",
-            });
-        }
+        check_positive("alpha", self.alpha)?;
         check_range("gamma", self.gamma, 0.0, 1.0)?;
         check_range("lambda", self.lambda, 0.0, 1.0)?;
         check_range("epsilon", self.epsilon, 0.0, 1.0)
