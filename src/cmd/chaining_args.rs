@@ -2,7 +2,7 @@
 //! `experiment pinball-chaining`: a preset (the seed's first or second Pinball instance), an
 //! optional TOML file over it, then any single flag over both.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
@@ -193,9 +193,7 @@ impl ChainingArgs {
             Preset::Second => ChainingConfig::pinball_hard(),
         };
         if let Some(path) = &self.chaining_config {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            c = ChainingConfig::from_toml(&text, &path.display().to_string(), c)?;
+            c = with_file(c, path)?;
         }
         set(&mut c.task.order, self.task_order);
         set(&mut c.task.alpha, self.task_alpha);
@@ -245,8 +243,50 @@ impl ChainingArgs {
     }
 }
 
+/// `base` with the settings of the TOML file at `path` over it (the `--chaining-config`
+/// format); its errors name the file, line and column.
+pub fn with_file(base: ChainingConfig, path: &Path) -> Result<ChainingConfig> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(ChainingConfig::from_toml(
+        &text,
+        &path.display().to_string(),
+        base,
+    )?)
+}
+
 fn set<T>(field: &mut T, value: Option<T>) {
     if let Some(v) = value {
         *field = v;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn a_file_changes_only_the_settings_it_names_and_its_errors_name_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("given.toml");
+        std::fs::write(&good, "[option]\nend_outside = true\n").unwrap();
+        let base = ChainingConfig::pinball();
+        let mut expected = base;
+        expected.option.end_outside = true;
+        assert_eq!(with_file(base, &good).unwrap(), expected);
+
+        let bad = dir.path().join("bad.toml");
+        std::fs::write(
+            &bad,
+            "[option]\nend_outside = true\nstart_distanse = 0.05\n",
+        )
+        .unwrap();
+        let e = format!("{:#}", with_file(base, &bad).unwrap_err());
+        assert!(e.contains(&format!("{}:3:", bad.display())), "{e}");
+        assert!(e.contains("start_distanse"), "{e}");
+        let missing = dir.path().join("none.toml");
+        let e = format!("{:#}", with_file(base, &missing).unwrap_err());
+        assert!(e.contains("none.toml"), "{e}");
     }
 }

@@ -168,6 +168,44 @@ fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
     );
 }
 
+#[test]
+fn given_config_reaches_the_given_agents_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let given = dir.path().join("given.toml");
+    std::fs::write(&given, "[task]\nepsilon = 1.0\n").unwrap();
+    let run = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(name);
+        let base = [
+            "--runs",
+            "2",
+            "--episodes",
+            "4",
+            "--prelearn",
+            "4",
+            "--max-steps",
+            "1500",
+            "--gestation",
+            "1",
+            "--conditions",
+            "chaining,given",
+        ];
+        let args = experiment_args("pinball-chaining", &[&base[..], extra].concat(), &out);
+        let mut p = Proc::spawn(name, &args, &[]);
+        assert!(
+            p.wait_exit(Duration::from_secs(300)).success(),
+            "{}",
+            p.seen.join("\n")
+        );
+        let read = |c: &str| std::fs::read_to_string(out.join(format!("{c}.csv"))).unwrap();
+        (read("chaining"), read("given"))
+    };
+    let (chaining, given_default) = run("same", &[]);
+    let path = given.display().to_string();
+    let (chaining_again, given_random) = run("given-random", &["--given-config", &path]);
+    assert_eq!(chaining, chaining_again);
+    assert_ne!(given_default, given_random);
+}
+
 /// `skillbus compare` on the per-episode CSVs of conditions `a` and `b` in `out` writes, for
 /// `window`, the same row as the experiment's own `tests` (the text of its `tests.csv`).
 fn compare_reproduces(out: &std::path::Path, a: &str, b: &str, window: &str, tests: &str) {

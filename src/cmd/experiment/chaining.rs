@@ -10,7 +10,7 @@
 //! the run announced; `--given-options all` hands over the ones still learning too).
 
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -25,7 +25,7 @@ use skillbus_learn::harness::{
 };
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
-use super::super::chaining_args::ChainingArgs;
+use super::super::chaining_args::{ChainingArgs, with_file};
 use super::super::compare::{TESTS_HEADER, test_line, test_row, write_file};
 use super::chaining_figures::{Sample, draw_sample};
 use super::chaining_trees::{TreeRow, write_trees};
@@ -64,6 +64,11 @@ pub struct PinballChainingArgs {
     /// Which of the pre-learned options the given agents get.
     #[arg(long, value_enum, default_value = "converged")]
     pub given_options: GivenOptions,
+    /// Settings of the agents given options only, a TOML file in the `--chaining-config`
+    /// format over the chaining agents' settings: e.g. `[option] end_outside = true` runs
+    /// the same trees under another execution rule.
+    #[arg(long, value_name = "FILE")]
+    pub given_config: Option<PathBuf>,
     /// Conditions to run.
     #[arg(
         long,
@@ -128,10 +133,15 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     let trees: Mutex<Vec<TreeRow>> = Mutex::new(Vec::new());
     let first_steps: Mutex<Vec<FirstSteps>> = Mutex::new(Vec::new());
     let started = Instant::now();
+    let given_cfg = match &a.given_config {
+        Some(path) => with_file(cfg, path)?,
+        None => cfg,
+    };
     let runs = ChainingRuns {
         table: &table,
         rules,
         cfg,
+        given_cfg,
         prelearn: a.prelearn,
         given_options: a.given_options,
         sample: Some((a.harness.run.unwrap_or(0), &sample)),
@@ -174,6 +184,9 @@ pub(super) struct ChainingRuns<'a> {
     pub table: &'a PinballConfig,
     pub rules: Rules,
     pub cfg: ChainingConfig,
+    /// The agents given options: their settings (exploring and learning; they never discover
+    /// options of their own).
+    pub given_cfg: ChainingConfig,
     /// Episodes of skill chaining that produce the given options.
     pub prelearn: usize,
     pub given_options: GivenOptions,
@@ -195,7 +208,7 @@ impl<'a> ChainingRuns<'a> {
         extra: Vec<Condition<'a>>,
         harness: &HarnessArgs,
     ) -> Result<ExperimentResult> {
-        let (table, rules, cfg) = (self.table, self.rules, self.cfg);
+        let (table, rules, cfg, given_cfg) = (self.table, self.rules, self.cfg, self.given_cfg);
         let want_given = conditions.contains(&Which::Given);
         let reuse = want_given
             && conditions.contains(&Which::Chaining)
@@ -267,7 +280,7 @@ impl<'a> ChainingRuns<'a> {
                         GivenOptions::Converged => options.converged_only(),
                         GivenOptions::All => options,
                     };
-                    let mut given = cfg;
+                    let mut given = given_cfg;
                     given.tree.discover = false;
                     let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
                     let mut env = table_env(table, rules, seed);

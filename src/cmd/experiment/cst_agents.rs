@@ -122,6 +122,7 @@ pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
         table,
         rules,
         cfg,
+        given_cfg: cfg,
         prelearn: a.prelearn,
         given_options: a.given_options,
         sample: None,
