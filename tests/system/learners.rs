@@ -118,30 +118,26 @@ fn pinball_flat_experiment_writes_csv_and_figures() {
     assert_eq!(from_alone, from_all);
 }
 
+/// A pinball-chaining experiment small enough for a test: 2 runs of 4 episodes (and 4 to
+/// pre-learn the given options), episodes capped at 1500 steps, gestation 1.
+const SMALL_CHAINING: [&str; 10] = [
+    "--runs",
+    "2",
+    "--episodes",
+    "4",
+    "--prelearn",
+    "4",
+    "--max-steps",
+    "1500",
+    "--gestation",
+    "1",
+];
+
 #[test]
 fn pinball_chaining_experiment_writes_three_conditions_tests_and_figures() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("chain");
-    let args: Vec<String> = [
-        "experiment",
-        "pinball-chaining",
-        "--runs",
-        "2",
-        "--episodes",
-        "4",
-        "--prelearn",
-        "4",
-        "--max-steps",
-        "1500",
-        "--gestation",
-        "1",
-        "--quiet",
-        "--out",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .chain([out.display().to_string()])
-    .collect();
+    let args = experiment_args("pinball-chaining", &SMALL_CHAINING, &out);
     let mut p = Proc::spawn("experiment-chaining", &args, &[]);
     assert!(
         p.wait_exit(Duration::from_secs(300)).success(),
@@ -175,21 +171,12 @@ fn given_config_reaches_the_given_agents_only() {
     std::fs::write(&given, "[task]\nepsilon = 1.0\n").unwrap();
     let run = |name: &str, extra: &[&str]| {
         let out = dir.path().join(name);
-        let base = [
-            "--runs",
-            "2",
-            "--episodes",
-            "4",
-            "--prelearn",
-            "4",
-            "--max-steps",
-            "1500",
-            "--gestation",
-            "1",
-            "--conditions",
-            "chaining,given",
-        ];
-        let args = experiment_args("pinball-chaining", &[&base[..], extra].concat(), &out);
+        let conditions = ["--conditions", "chaining,given"];
+        let args = experiment_args(
+            "pinball-chaining",
+            &[&SMALL_CHAINING[..], &conditions, extra].concat(),
+            &out,
+        );
         let mut p = Proc::spawn(name, &args, &[]);
         assert!(
             p.wait_exit(Duration::from_secs(300)).success(),
