@@ -219,3 +219,56 @@ fn cst_segment_reads_a_csv_file_and_writes_the_skills() {
     }
     assert!(out.join("tree.json").exists());
 }
+
+#[test]
+fn cst_segment_help_shows_the_file_formats_and_a_bad_params_file_is_named() {
+    let hub = Hub::new("cst-help");
+    let mut help = hub.spawn("help", &["cst", "segment", "--help"]);
+    assert!(help.wait_exit(Duration::from_secs(30)).success());
+    let text = help.seen.join("\n");
+    for needle in [
+        "episode",
+        "action_0",
+        "reward",
+        "final state",
+        "noise_prior",
+        "literal",
+    ] {
+        assert!(text.contains(needle), "{needle} missing from:\n{text}");
+    }
+
+    // A parameters file may give only what differs; an unknown reading is refused with the
+    // file, line and column.
+    let dir = tempfile::tempdir().unwrap();
+    let (lib, _) = write_inputs(dir.path());
+    let bad = dir.path().join("bad.json");
+    std::fs::write(
+        &bad,
+        "{\n  \"noise_variance\": 25.0,\n  \"noise_prior\": \"flat\"\n}\n",
+    )
+    .unwrap();
+    let demo = dir.path().join("d.cbor");
+    std::fs::write(
+        &demo,
+        skillbus_bus::codec::encode(&demos("demo")[0]).unwrap(),
+    )
+    .unwrap();
+    let (bad_s, demo_s) = (bad.display().to_string(), demo.display().to_string());
+    let mut p = hub.spawn(
+        "cli",
+        &[
+            "cst",
+            "segment",
+            &demo_s,
+            "--library",
+            &lib,
+            "--params",
+            &bad_s,
+        ],
+    );
+    assert!(!p.wait_exit(Duration::from_secs(30)).success());
+    let text = p.seen.join("\n");
+    assert!(text.contains("bad.json"), "{text}");
+    assert!(text.contains("line 3"), "{text}");
+    assert!(text.contains("flat"), "{text}");
+}

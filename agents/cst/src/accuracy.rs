@@ -1,8 +1,9 @@
 //! Scoring a segmentation against known answers, and the accuracy scenarios (generator,
 //! models, parameters) that the accuracy test and the `cst_accuracy` example both run.
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use skillbus_bus::msg::NoisePriorReading;
 
 use crate::config::SegmenterConfig;
 use crate::error::CstError;
@@ -25,6 +26,9 @@ pub struct Score {
     /// True segments whose matched segment has the generating model.
     pub models_right: usize,
     pub segments: usize,
+    /// Segments detected, and how many of them are one step long.
+    pub detected: usize,
+    pub one_step: usize,
     /// Everything right: each changepoint within the tolerance, none spurious, every model.
     pub exact: bool,
 }
@@ -37,6 +41,8 @@ pub fn score(truth: &Instance, segments: &[Segment], tol: usize) -> Score {
     let mut s = Score {
         truth: truth.changepoints.len(),
         segments: truth.models.len(),
+        detected: segments.len(),
+        one_step: segments.iter().filter(|seg| seg.len() == 1).count(),
         ..Score::default()
     };
     for &c in &truth.changepoints {
@@ -74,6 +80,11 @@ pub struct Tally {
     pub instances: u64,
     /// Instances with everything right.
     pub exact: u64,
+    /// Instances segmented into as many segments as they have.
+    pub count_right: u64,
+    /// Over those instances: true segments, and those with the generating model.
+    pub counted_segments: usize,
+    pub counted_models_right: usize,
     pub score: Score,
     pub steps: u64,
 }
@@ -82,6 +93,11 @@ impl Tally {
     pub fn add(&mut self, s: &Score, steps: usize) {
         self.instances += 1;
         self.exact += u64::from(s.exact);
+        if s.detected == s.segments {
+            self.count_right += 1;
+            self.counted_segments += s.segments;
+            self.counted_models_right += s.models_right;
+        }
         self.steps += steps as u64;
         let t = &mut self.score;
         t.found += s.found;
@@ -90,6 +106,8 @@ impl Tally {
         t.abs_error += s.abs_error;
         t.models_right += s.models_right;
         t.segments += s.segments;
+        t.detected += s.detected;
+        t.one_step += s.one_step;
     }
 
     pub fn exact_rate(&self) -> f64 {
@@ -98,6 +116,15 @@ impl Tally {
 
     pub fn found_rate(&self) -> f64 {
         self.score.found as f64 / self.score.truth.max(1) as f64
+    }
+
+    pub fn count_rate(&self) -> f64 {
+        self.count_right as f64 / self.instances.max(1) as f64
+    }
+
+    /// The generating model's share of the segments of instances whose count is right.
+    pub fn counted_model_rate(&self) -> f64 {
+        self.counted_models_right as f64 / self.counted_segments.max(1) as f64
     }
 
     pub fn model_rate(&self) -> f64 {
@@ -164,20 +191,19 @@ impl Scenario {
     }
 }
 
-/// The scenarios of the accuracy report.
+/// The scenarios of the accuracy report, their noise priors read as `reading` (the default,
+/// [`NoisePriorReading::Mode`], or the footnote as printed, for comparison).
 ///
 /// # Errors
 /// Never for these parameters; typed for the caller's `?`.
-pub fn scenarios() -> Result<Vec<Scenario>, CstError> {
+pub fn scenarios(reading: NoisePriorReading) -> Result<Vec<Scenario>, CstError> {
+    let prior = |s2, b, d| NoisePrior::read(reading, s2, b, d);
     Ok(vec![
         Scenario {
             name: "fig5.1 lin/quad/lin, 300 pts, sigma 0.1",
             generate: |rng| synthetic::fig51(rng, 300, 0.1),
             models: synthetic::fig51_models,
-            config: SegmenterConfig::regression(
-                100.0,
-                NoisePrior::from_variance(0.01, 0.001, 1000.0)?,
-            ),
+            config: SegmenterConfig::regression(100.0, prior(0.01, 0.001, 1000.0)?),
             returns_gamma: None,
             asserted: true,
         },
@@ -185,10 +211,7 @@ pub fn scenarios() -> Result<Vec<Scenario>, CstError> {
             name: "4 abstractions of a 4-var state, 4 segs, sigma 0.3",
             generate: |rng| synthetic::abstraction_segments(rng, 4, 4, 150, 0.3),
             models: || synthetic::abstraction_models(4, 2, 5),
-            config: SegmenterConfig::regression(
-                100.0,
-                NoisePrior::from_variance(0.09, 0.001, 100.0)?,
-            ),
+            config: SegmenterConfig::regression(100.0, prior(0.09, 0.001, 100.0)?),
             returns_gamma: None,
             asserted: true,
         },
@@ -196,10 +219,7 @@ pub fn scenarios() -> Result<Vec<Scenario>, CstError> {
             name: "returns to the end (gamma 0.9, eq. 5.5) of 4 abstractions' skills, noise-free rewards",
             generate: |rng| synthetic::returns_to_end_segments(rng, 4, 4, 150, 0.0, 0.9),
             models: || synthetic::abstraction_models(4, 2, 5),
-            config: SegmenterConfig::regression(
-                100.0,
-                NoisePrior::from_variance(0.09, 0.001, 100.0)?,
-            ),
+            config: SegmenterConfig::regression(100.0, prior(0.09, 0.001, 100.0)?),
             returns_gamma: Some(0.9),
             asserted: true,
         },
@@ -207,10 +227,7 @@ pub fn scenarios() -> Result<Vec<Scenario>, CstError> {
             name: "returns to the end (gamma 0.9, eq. 5.5) of 4 abstractions' skills, reward noise 0.05",
             generate: |rng| synthetic::returns_to_end_segments(rng, 4, 4, 150, 0.05, 0.9),
             models: || synthetic::abstraction_models(4, 2, 5),
-            config: SegmenterConfig::regression(
-                100.0,
-                NoisePrior::from_variance(0.09, 0.001, 100.0)?,
-            ),
+            config: SegmenterConfig::regression(100.0, prior(0.09, 0.001, 100.0)?),
             returns_gamma: Some(0.9),
             asserted: false,
         },
@@ -220,10 +237,21 @@ pub fn scenarios() -> Result<Vec<Scenario>, CstError> {
             models: || synthetic::abstraction_models(4, 2, 5),
             config: SegmenterConfig {
                 gamma: 0.9,
-                ..SegmenterConfig::regression(100.0, NoisePrior::from_variance(0.09, 0.001, 100.0)?)
+                ..SegmenterConfig::regression(100.0, prior(0.09, 0.001, 100.0)?)
             },
             returns_gamma: None,
             asserted: false,
+        },
+        Scenario {
+            name: "continuous returns (reward -1, gamma 1): 2-4 controlled variables of a 4-var state, 3rd-order Fourier on [-0.25, 1.25]",
+            generate: |rng| {
+                let segments = rng.random_range(2..=4);
+                synthetic::controlled_segments(rng, 4, segments, 150, 0.1)
+            },
+            models: || synthetic::controlled_models(4, 3, 0.25),
+            config: SegmenterConfig::regression(100.0, prior(25.0, 1e-4, 100.0)?),
+            returns_gamma: Some(1.0),
+            asserted: true,
         },
     ])
 }

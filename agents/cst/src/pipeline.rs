@@ -145,13 +145,14 @@ impl CstSetup {
             models.push(Model::from_abstraction(map, params.segment_order)?);
             abstractions.push(abs);
         }
-        let prior = NoisePrior::from_variance(
+        let prior = NoisePrior::read(
+            params.noise_prior,
             params.noise_variance,
             params.noise_scale,
             params.weight_scale,
         )?;
         let merge_prior = match params.merge_prior {
-            Some((s, b, d)) => NoisePrior::from_variance(s, b, d)?,
+            Some((s, b, d)) => NoisePrior::read(params.noise_prior, s, b, d)?,
             None => prior,
         };
         if !(params.gamma.is_finite() && (0.0..=1.0).contains(&params.gamma)) {

@@ -1,6 +1,8 @@
 //! The priors of the segment model (DESIGN §5): the conjugate noise/weight prior of the
 //! marginal likelihood, and the geometric segment-length prior with expected length k.
 
+use skillbus_bus::msg::NoisePriorReading;
+
 use crate::error::{CstError, check_positive};
 
 /// Prior of the segment model y = Φw + ε: ε ~ N(0, σ²I), w ~ N(0, σ²δ²I),
@@ -18,20 +20,60 @@ pub struct NoisePrior {
 }
 
 impl NoisePrior {
-    /// From the seed's footnote 2: expected noise variance σ_v² and scaling β_v (closer to 0 is
-    /// flatter), u = σ_v² + β_v, v = β_v/σ_v² − 1.
-    ///
-    /// With β_v < σ_v² this gives −1 < v < 0 (the seed's own values, e.g. σ_v² = 15²,
-    /// β_v = 10⁻⁴, do): an improper prior on σ². The marginal likelihood is then read with
-    /// ln|Γ(v/2)|, a constant per segment, and every term that depends on the data stays
-    /// well defined because n + v > 0 for n ≥ 1.
+    /// The default reading of the seed's footnote 2 (expected noise variance σ_v², sharpness
+    /// β_v, "closer to zero is flatter"): σ² ~ InvGamma(v/2, u/2) with v = β_v/σ_v² and
+    /// u = (v + 2)σ_v², so that σ_v² is the prior's mode u/(v + 2) for every β_v. The footnote's own
+    /// u = σ_v² + β_v, v = β_v/σ_v² − 1 has the same mode (u/(v + 2) = σ_v²) but a shape one
+    /// smaller, which is negative, an improper prior, whenever β_v < σ_v², as in every
+    /// parameter set of the seed; then lnΓ((n + v)/2) rewards a one-step segment by about
+    /// ln(2σ_v²/β_v) nats. Dropping the −1 keeps the footnote's prior where it is proper and
+    /// sharp (β_v ≫ σ_v²: the two shapes differ by one in β_v/σ_v²) and makes the flat end
+    /// proper (v → 0⁺). Derivation: docs/decisions/cst-noise-prior.md.
     ///
     /// # Errors
     /// σ_v², β_v or δ not finite and positive.
     pub fn from_variance(sigma_v2: f64, beta_v: f64, delta: f64) -> Result<NoisePrior, CstError> {
+        NoisePrior::read(NoisePriorReading::Mode, sigma_v2, beta_v, delta)
+    }
+
+    /// The footnote as printed: u = σ_v² + β_v, v = β_v/σ_v² − 1. With β_v < σ_v² (the seed's
+    /// own values) −1 < v < 0: an improper prior on σ², read with ln|Γ(v/2)|; every term
+    /// that depends on the data stays defined because n + v > 0 for n ≥ 1. For comparison
+    /// only: it segments realistic trajectories into one-step pieces.
+    ///
+    /// # Errors
+    /// σ_v², β_v or δ not finite and positive, or β_v = σ_v² (v = 0, a pole of Γ).
+    pub fn literal(sigma_v2: f64, beta_v: f64, delta: f64) -> Result<NoisePrior, CstError> {
+        NoisePrior::read(NoisePriorReading::Literal, sigma_v2, beta_v, delta)
+    }
+
+    /// σ_v², β_v and δ under `reading`.
+    ///
+    /// # Errors
+    /// As [`NoisePrior::from_variance`] and [`NoisePrior::literal`].
+    pub fn read(
+        reading: NoisePriorReading,
+        sigma_v2: f64,
+        beta_v: f64,
+        delta: f64,
+    ) -> Result<NoisePrior, CstError> {
         check_positive("sigma_v2", sigma_v2)?;
         check_positive("beta_v", beta_v)?;
-        NoisePrior::new(sigma_v2 + beta_v, beta_v / sigma_v2 - 1.0, delta)
+        match reading {
+            NoisePriorReading::Mode => {
+                let v = beta_v / sigma_v2;
+                check_positive("beta_v / sigma_v2", v)?;
+                NoisePrior::new((v + 2.0) * sigma_v2, v, delta)
+            }
+            NoisePriorReading::Literal => {
+                NoisePrior::new(sigma_v2 + beta_v, beta_v / sigma_v2 - 1.0, delta)
+            }
+        }
+    }
+
+    /// The prior's mode u/(v + 2), σ_v² under either reading.
+    pub fn mode(&self) -> f64 {
+        self.u / (self.v + 2.0)
     }
 
     /// Directly from u, v and δ.
@@ -151,16 +193,37 @@ mod tests {
     use super::*;
 
     #[test]
+    fn mode_reading_is_proper_with_mode_sigma_v2() {
+        for (s2, b) in [(225.0, 1e-4), (3600.0, 1e-6), (1.0, 100.0), (0.09, 0.001)] {
+            let p = NoisePrior::from_variance(s2, b, 100.0).unwrap();
+            assert!(p.v() > 0.0, "proper: v = {}", p.v());
+            assert!((p.v() - b / s2).abs() < 1e-15);
+            assert!((p.mode() - s2).abs() < 1e-9 * s2);
+            // The footnote's prior has the same mode.
+            let l = NoisePrior::literal(s2, b, 100.0).unwrap();
+            assert!((l.mode() - s2).abs() < 1e-9 * s2);
+        }
+        // Sharp priors: the two readings differ by one in the shape only.
+        let (p, l) = (
+            NoisePrior::from_variance(1.0, 1e4, 1.0).unwrap(),
+            NoisePrior::literal(1.0, 1e4, 1.0).unwrap(),
+        );
+        assert!((p.v() - l.v() - 1.0).abs() < 1e-9);
+        assert!(NoisePrior::from_variance(1.0, 0.0, 1.0).is_err());
+        assert!(NoisePrior::from_variance(f64::NAN, 1.0, 1.0).is_err());
+    }
+
+    #[test]
     fn footnote_parameters() {
-        let p = NoisePrior::from_variance(225.0, 1e-4, 100.0).unwrap();
+        let p = NoisePrior::literal(225.0, 1e-4, 100.0).unwrap();
         assert!((p.u() - (225.0 + 1e-4)).abs() < 1e-12);
         assert!((p.v() - (1e-4 / 225.0 - 1.0)).abs() < 1e-15);
         assert_eq!(p.inv_delta2(), 1e-4);
-        assert!(NoisePrior::from_variance(0.0, 1.0, 1.0).is_err());
+        assert!(NoisePrior::literal(0.0, 1.0, 1.0).is_err());
         assert!(NoisePrior::new(1.0, -1.0, 1.0).is_err());
         assert!(NoisePrior::new(1.0, 2.0, 0.0).is_err());
         // β_v = σ_v² gives v = 0, the pole of Γ(v/2).
-        assert!(NoisePrior::from_variance(0.001, 0.001, 1.0).is_err());
+        assert!(NoisePrior::literal(0.001, 0.001, 1.0).is_err());
         assert!(NoisePrior::new(1.0, 0.0, 1.0).is_err());
     }
 

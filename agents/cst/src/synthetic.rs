@@ -402,3 +402,84 @@ pub fn located_demonstration<R: Rng + ?Sized>(
     };
     (trajectory, inst)
 }
+
+/// A robot-like demonstration whose return never jumps (reward −1 per step; the targets are
+/// the rewards, so with γ = 1 the return to the end is −(steps left)): `segments` segments of
+/// 50–`max_len` steps over a `vars`-variable state (variables 0, 2, … random walks, 1, 3, …
+/// independent noise, all in [0, 1]). In segment k a controller drives one variable q_k
+/// (never the previous segment's, and one that starts at ≥ 0.4) to 0 at a constant rate with
+/// `speed_noise` relative noise per step, so inside the segment the return is linear in x_q
+/// and only its dependence on the state changes at a changepoint. The models are the
+/// variables ([`controlled_models`]).
+pub fn controlled_segments<R: Rng + ?Sized>(
+    rng: &mut R,
+    vars: usize,
+    segments: usize,
+    max_len: usize,
+    speed_noise: f64,
+) -> Instance {
+    let mut inst = Instance {
+        states: Vec::new(),
+        targets: Vec::new(),
+        changepoints: Vec::new(),
+        models: Vec::new(),
+    };
+    let mut x: Vec<f64> = (0..vars).map(|_| rng.random_range(0.4..1.0)).collect();
+    for k in 0..segments {
+        let q = loop {
+            let q = rng.random_range(0..vars);
+            if inst.models.last() != Some(&q) && x[q] >= 0.4 {
+                break q;
+            }
+            // Lift a variable that a previous controller left near 0, as a robot moving away
+            // from what it reached would, so that some variable is always far from its goal.
+            if let Some(i) = (0..vars).find(|&i| inst.models.last() != Some(&i) && x[i] < 0.4) {
+                x[i] = rng.random_range(0.4..1.0);
+            }
+        };
+        if k > 0 {
+            inst.changepoints.push(inst.targets.len());
+        }
+        inst.models.push(q);
+        let len = rng.random_range(50..=max_len);
+        let rate = x[q] / len as f64;
+        for _ in 0..len {
+            inst.states.push(x.clone());
+            inst.targets.push(-1.0);
+            for (i, xi) in x.iter_mut().enumerate() {
+                *xi = if i == q {
+                    (*xi - rate * (1.0 + speed_noise * normal(rng))).max(0.0)
+                } else if i % 2 == 0 {
+                    reflect(*xi + 0.02 * normal(rng))
+                } else {
+                    rng.random()
+                };
+            }
+        }
+    }
+    inst
+}
+
+/// `x` reflected into [0, 1].
+fn reflect(x: f64) -> f64 {
+    let x = x.rem_euclid(2.0);
+    if x > 1.0 { 2.0 - x } else { x }
+}
+
+/// One model per state variable of [`controlled_segments`]: σ(x) = x_i over
+/// [−`margin`, 1 + `margin`] with a full Fourier basis of `order` for segmentation and merging.
+/// The cosine basis has zero slope at both ends of its range, so a return that is still
+/// sloped where the variable ends its segment (at 0) is fitted badly unless the range extends
+/// past the values the variable takes.
+///
+/// # Errors
+/// As [`AbstractionMap::new`] and [`Model::from_abstraction`].
+pub fn controlled_models(vars: usize, order: u32, margin: f64) -> Result<Vec<Model>, CstError> {
+    abstractions(vars, order)
+        .into_iter()
+        .map(|mut abs| {
+            abs.bounds = vec![(-margin, 1.0 + margin)];
+            Model::from_abstraction(AbstractionMap::new(&abs, vars, 1)?, order)
+        })
+        .collect()
+}

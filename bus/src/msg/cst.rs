@@ -16,12 +16,28 @@ pub enum ModelLibrary {
     Env(String),
 }
 
+/// How the seed's footnote 2 parameters (expected noise variance σ_v², sharpness β_v) become
+/// the prior σ² ~ InvGamma(v/2, u/2) of the segment model (docs/decisions/cst-noise-prior.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NoisePriorReading {
+    /// Mode σ_v², shape v = β_v/σ_v², u = (v + 2)σ_v²: proper for every β_v > 0, flatter as
+    /// β_v → 0, the footnote's own prior when β_v ≫ σ_v².
+    #[default]
+    Mode,
+    /// The footnote as printed: u = σ_v² + β_v, v = β_v/σ_v² − 1 (improper for β_v < σ_v²,
+    /// which rewards one-step segments).
+    Literal,
+}
+
 /// Segmenter and merge parameters. [`Default`] gives the seed's Pinball values (§5.3): k = 100,
 /// N = 50 and M = 30 (the seed's "N = 30, M = 50" swapped: M < N), a full 1st-order Fourier
 /// basis for segmentation and a full 3rd-order one for merging, σ_v² = 15², β_v = 10⁻⁴,
 /// δ = 100 (the seed's δ = 10⁻⁴ read as the prior precision, DESIGN §5), alignment Gaussians of
-/// variance 0.5², γ = 1.
+/// variance 0.5², γ = 1, the noise prior in its default (mode) reading. A field left out when
+/// decoding (a JSON parameters file, say) takes its default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct SegmentParams {
     /// Order of the segmentation basis (its kind is `merge`'s, or the abstraction's).
     pub segment_order: u32,
@@ -37,6 +53,8 @@ pub struct SegmentParams {
     pub noise_variance: f64,
     pub noise_scale: f64,
     pub weight_scale: f64,
+    /// How σ_v² and β_v become the inverse-gamma prior on σ² (of segmentation and merging).
+    pub noise_prior: NoisePriorReading,
     /// Noise prior of merging (and of the value fits); `None`: the segmentation prior.
     pub merge_prior: Option<(f64, f64, f64)>,
     /// Discount of the returns to the end of each trajectory (eq. 5.5), in [0, 1].
@@ -64,6 +82,7 @@ impl Default for SegmentParams {
             noise_variance: 225.0,
             noise_scale: 1e-4,
             weight_scale: 100.0,
+            noise_prior: NoisePriorReading::Mode,
             merge_prior: None,
             gamma: 1.0,
             alignment_variance: Some(0.25),
@@ -113,4 +132,24 @@ pub struct SegmentReply {
     pub segments: Vec<TrajectorySegments>,
     /// One skill per tree node, parents linked by id (roots first is not guaranteed).
     pub tree: SkillTree,
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    #[test]
+    fn params_leave_out_what_is_default_and_name_the_prior_reading() {
+        let p: SegmentParams =
+            serde_json::from_str(r#"{"noise_variance": 25.0, "noise_prior": "literal"}"#).unwrap();
+        assert_eq!(p.noise_variance, 25.0);
+        assert_eq!(p.noise_prior, NoisePriorReading::Literal);
+        assert_eq!(p.expected_length, SegmentParams::default().expected_length);
+        let d: SegmentParams = serde_json::from_str("{}").unwrap();
+        assert_eq!(d, SegmentParams::default());
+        assert_eq!(d.noise_prior, NoisePriorReading::Mode);
+        let e = serde_json::from_str::<SegmentParams>("{\n\"noise_prior\": \"flat\"}").unwrap_err();
+        assert!(e.to_string().contains("flat") && e.line() == 2, "{e}");
+    }
 }

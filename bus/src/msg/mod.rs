@@ -17,7 +17,8 @@ pub use abstraction::{
     SelectionReply, SelectionRequest, SelectionSetup,
 };
 pub use cst::{
-    ModelLibrary, SegmentInfo, SegmentParams, SegmentReply, SegmentRequest, TrajectorySegments,
+    ModelLibrary, NoisePriorReading, SegmentInfo, SegmentParams, SegmentReply, SegmentRequest,
+    TrajectorySegments,
 };
 pub use env::{
     Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,

@@ -11,7 +11,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use skillbus_bus::Env;
 use skillbus_bus::codec;
-use skillbus_bus::msg::{Geometry, Trajectory};
+use skillbus_bus::msg::{Geometry, NoisePriorReading, Trajectory};
 use skillbus_dashboards::figures::{Corner, TrajectoryFigure, save};
 use skillbus_sim::pinball::{Pinball, PinballOptions};
 
@@ -51,13 +51,17 @@ pub struct DemoArgs {
     /// k, the expected skill length in steps.
     #[arg(long, default_value_t = SegmentSettings::default().expected_length)]
     pub expected_length: f64,
-    /// v of the noise prior σ² ~ InvGamma(v/2, u/2), its mode u/(v + 2) at σ_v² = 15².
-    #[arg(long, default_value_t = 4.0)]
-    pub noise_v: f64,
-    /// Use the seed's footnote 2 instead (u = σ_v² + β_v, v = β_v/σ_v² − 1 ≈ −1: improper,
-    /// and on these demonstrations every step becomes its own segment).
-    #[arg(long)]
-    pub footnote_prior: bool,
+    /// σ_v², the expected noise variance of the noise prior (seed §5.3: 15²).
+    #[arg(long, default_value_t = SegmentSettings::default().sigma_v2)]
+    pub sigma_v2: f64,
+    /// β_v, the noise prior's sharpness (seed §5.3: 10⁻⁴; closer to 0 is flatter).
+    #[arg(long, default_value_t = SegmentSettings::default().beta_v)]
+    pub beta_v: f64,
+    /// How σ_v² and β_v become σ² ~ InvGamma(v/2, u/2): `mode` (σ_v² its mode, v = β_v/σ_v²)
+    /// or `literal` (footnote 2 as printed: v = β_v/σ_v² − 1 ≈ −1, improper; on these
+    /// demonstrations every step becomes its own segment).
+    #[arg(long, default_value = "mode", value_parser = parse_reading)]
+    pub noise_prior: NoisePriorReading,
     /// δ of the weight prior w ~ N(0, σ²δ²I). The seed's 10⁻⁴ read as D's diagonal is 100;
     /// that puts a prior sd of 1500 on the constant weight, and a segment reaching the goal
     /// (returns ≈ +10 000) pays for it, so the goal step splits off as its own one-step
@@ -77,7 +81,9 @@ impl DemoArgs {
             expected_length: self.expected_length,
             delta: self.delta,
             alignment_variance: (!self.no_alignment).then_some(0.5 * 0.5),
-            noise_v: (!self.footnote_prior).then_some(self.noise_v),
+            sigma_v2: self.sigma_v2,
+            beta_v: self.beta_v,
+            noise_prior: self.noise_prior,
             seed,
             ..SegmentSettings::default()
         }
@@ -92,6 +98,15 @@ impl DemoArgs {
             load(&self.demos.join(format!("demo-s0-{k}.cbor")))?,
             load(&self.demos.join(format!("demo-s1-{k}.cbor")))?,
         ])
+    }
+}
+
+/// `mode` or `literal`.
+fn parse_reading(s: &str) -> Result<NoisePriorReading, String> {
+    match s {
+        "mode" => Ok(NoisePriorReading::Mode),
+        "literal" => Ok(NoisePriorReading::Literal),
+        _ => Err(format!("`{s}`: expected `mode` or `literal`")),
     }
 }
 

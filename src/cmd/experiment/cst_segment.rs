@@ -6,7 +6,8 @@
 use anyhow::{Context, Result};
 use clap::ValueEnum;
 use skillbus_bus::msg::{
-    Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, StateFeature, Trajectory,
+    Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, NoisePriorReading, StateFeature,
+    Trajectory,
 };
 use skillbus_cst::{
     AlignmentBias, MergeConfig, Model, NoisePrior, Segment, Segmenter, SegmenterConfig, SkillTree,
@@ -39,9 +40,8 @@ pub struct SegmentSettings {
     pub kept_particles: usize,
     /// Variance of the alignment bias's isotropic Gaussians; `None`: no bias.
     pub alignment_variance: Option<f64>,
-    /// v of the noise prior when given (u then puts the prior's mode at σ_v²); `None`: the
-    /// seed's footnote 2 (u = σ_v² + β_v, v = β_v/σ_v² − 1).
-    pub noise_v: Option<f64>,
+    /// How σ_v² and β_v become the inverse-gamma prior.
+    pub noise_prior: NoisePriorReading,
     pub seed: u64,
 }
 
@@ -57,7 +57,7 @@ impl Default for SegmentSettings {
             max_particles: 50,
             kept_particles: 30,
             alignment_variance: Some(0.5 * 0.5),
-            noise_v: None,
+            noise_prior: NoisePriorReading::Mode,
             seed: 0,
         }
     }
@@ -96,13 +96,13 @@ fn state_model(spec: &EnvSpec) -> Result<Model> {
     Ok(Model::from_abstraction(map, 1)?)
 }
 
-/// The noise prior: the seed's footnote 2, or σ² ~ InvGamma(v/2, u/2) with mode
-/// u/(v + 2) = σ_v².
 fn noise_prior(s: &SegmentSettings) -> Result<NoisePrior> {
-    Ok(match s.noise_v {
-        None => NoisePrior::from_variance(s.sigma_v2, s.beta_v, s.delta)?,
-        Some(v) => NoisePrior::new(s.sigma_v2 * (v + 2.0), v, s.delta)?,
-    })
+    Ok(NoisePrior::read(
+        s.noise_prior,
+        s.sigma_v2,
+        s.beta_v,
+        s.delta,
+    )?)
 }
 
 fn segmenter(spec: &EnvSpec, s: &SegmentSettings) -> Result<Segmenter> {

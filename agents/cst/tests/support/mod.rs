@@ -23,6 +23,7 @@ pub fn params() -> SegmentParams {
         noise_variance: 0.09,
         noise_scale: 0.001,
         weight_scale: 100.0,
+        noise_prior: Default::default(),
         merge_prior: None,
         gamma: GAMMA,
         alignment_variance: Some(0.25),
