@@ -1,5 +1,5 @@
-//! Tidy checks of the source tree: every file opens with a `//!` line, and algorithm modules do
-//! no I/O (DESIGN.md §2 rule 1: they never import zenoh or tokio).
+//! Tidy checks of the source tree: every file opens with a `//!` line, and algorithm crates do
+//! no I/O (DESIGN.md §2 rule 1): no zenoh or tokio in their code nor in their `cargo tree`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::path::{Path, PathBuf};
@@ -44,27 +44,91 @@ fn all_files() -> Vec<PathBuf> {
     files
 }
 
+/// The workspace's crates that do I/O on the bus: the transport, the services, the skill
+/// store, and the CLI. Every other member is an algorithm crate (or the wire contract) and must
+/// not have zenoh or tokio anywhere in its dependency tree.
+const TRANSPORT_CRATES: &[&str] = &[
+    "skillbus",
+    "skillbus-bus",
+    "skillbus-services",
+    "skillbus-library",
+];
+
+/// Directories of the crates in [`TRANSPORT_CRATES`] (and the test and example trees).
+const TRANSPORT_DIRS: &[&str] = &[
+    "src/",
+    "tests/",
+    "examples/",
+    "bus/transport/",
+    "agents/services/",
+    "agents/library/",
+];
+
 /// Whether `rel` (a path relative to the repo root) may touch the transport.
 fn may_do_io(rel: &str) -> bool {
     let rel = rel.replace('\\', "/");
-    let bus_transport = [
-        "bus/src/session.rs",
-        "bus/src/error.rs",
-        "bus/src/presence.rs",
-        "bus/src/endpoints/",
-        "bus/src/env/remote.rs",
-        "bus/src/env/serve.rs",
-        "bus/src/record",
-        "bus/benches/",
-        "bus/tests/",
-    ];
-    rel.starts_with("src/")
-        || rel.starts_with("tests/")
-        || rel.starts_with("dashboards/")
-        || rel.starts_with("examples/")
-        || bus_transport.iter().any(|p| rel.starts_with(p))
-        || rel.ends_with("/service.rs")
-        || rel.contains("/service/")
+    TRANSPORT_DIRS.iter().any(|d| rel.starts_with(d))
+}
+
+/// The workspace members' package names, from `cargo metadata`.
+fn workspace_packages() -> Vec<String> {
+    let out = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
+        .args([
+            "metadata",
+            "--no-deps",
+            "--format-version",
+            "1",
+            "--offline",
+        ])
+        .current_dir(ROOT)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    meta["packages"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["name"].as_str().unwrap().to_owned())
+        .collect()
+}
+
+/// The zenoh or tokio packages in `krate`'s dependency tree (normal, build and dev edges, every
+/// feature), by `cargo tree`.
+fn transport_in_tree(krate: &str) -> Vec<String> {
+    let out = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
+        .args([
+            "tree",
+            "--offline",
+            "--all-features",
+            "-e",
+            "normal,build,dev",
+            "--prefix",
+            "none",
+            "-p",
+            krate,
+        ])
+        .current_dir(ROOT)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut hits: Vec<String> = String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|name| *name == "tokio" || *name == "zenoh" || name.starts_with("zenoh-"))
+        .map(str::to_owned)
+        .collect();
+    hits.sort();
+    hits.dedup();
+    hits
 }
 
 /// The first line of `text` that uses zenoh or tokio, if any.
@@ -124,19 +188,30 @@ fn algorithm_modules_do_no_io() {
 }
 
 #[test]
-fn algorithm_crates_depend_on_the_bus_without_its_transport() {
-    for krate in ["sim", "agents/learn", "dashboards"] {
-        let manifest =
-            std::fs::read_to_string(Path::new(ROOT).join(krate).join("Cargo.toml")).unwrap();
-        for dep in ["zenoh", "tokio"] {
-            assert!(
-                !manifest.lines().any(|l| l.trim_start().starts_with(dep)),
-                "{krate}/Cargo.toml depends on {dep}"
-            );
+fn algorithm_crates_have_no_transport_in_their_dependency_tree() {
+    let packages = workspace_packages();
+    for t in TRANSPORT_CRATES {
+        assert!(
+            packages.iter().any(|p| p == t),
+            "{t} is not a workspace member"
+        );
+    }
+    let mut offenders = Vec::new();
+    let algorithm: Vec<&String> = packages
+        .iter()
+        .filter(|p| !TRANSPORT_CRATES.contains(&p.as_str()))
+        .collect();
+    assert!(algorithm.len() >= 8, "algorithm crates: {algorithm:?}");
+    for krate in algorithm {
+        let hits = transport_in_tree(krate);
+        if !hits.is_empty() {
+            offenders.push(format!("{krate}: {hits:?}"));
         }
     }
-    let root = std::fs::read_to_string(Path::new(ROOT).join("Cargo.toml")).unwrap();
-    assert!(root.contains(r#"skillbus-bus = { path = "bus", default-features = false }"#));
+    assert!(
+        offenders.is_empty(),
+        "algorithm crates with the transport in `cargo tree` (depend on skillbus-wire, not skillbus-bus): {offenders:#?}"
+    );
 }
 
 #[test]
@@ -145,8 +220,13 @@ fn the_checks_can_fail() {
     assert!(io_use("fn f() { tokio::spawn(x) }").is_some());
     assert!(io_use("// zenoh::Wait is mentioned in a comment only").is_none());
     assert!(!may_do_io("sim/src/pinball/physics.rs"));
-    assert!(!may_do_io("bus/src/msg/env.rs"));
+    assert!(!may_do_io("bus/wire/src/msg/env.rs"));
+    assert!(!may_do_io("agents/cst/src/pipeline.rs"));
     assert!(may_do_io("agents/library/src/service.rs"));
+    assert!(may_do_io("agents/services/src/cst/stream.rs"));
+    // The dependency-tree check sees the transport where it is.
+    assert!(transport_in_tree("skillbus-bus").contains(&"zenoh".to_owned()));
+    assert!(transport_in_tree("skillbus-wire").is_empty());
     assert!(!opens_with_doc_line("use std::fmt;\n//! late\n"));
     assert!(opens_with_doc_line("\n//! first\n"));
 }

@@ -6,10 +6,10 @@ use std::fmt::Debug;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_sim::pinball::physics::{self, Ball};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules, Table, Thrust};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 /// Steps per iteration.
 const BATCH: usize = 10_000;

@@ -6,11 +6,11 @@ use std::fmt::Debug;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_learn::AbstractionMap;
 use skillbus_sim::playroom::features::null_abstraction;
 use skillbus_sim::playroom::{NUM_ACTIONS, Playroom, PlayroomOptions, STATE_DIM};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 /// Steps per iteration.
 const BATCH: usize = 10_000;

@@ -15,9 +15,9 @@ use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 struct Args {
     config: String,

@@ -2,7 +2,7 @@
 //! episode, the step cap, and whether a step is allowed now (not before the first reset, not
 //! after the episode ended).
 
-use skillbus_bus::EnvError;
+use skillbus_wire::EnvError;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Phase {

@@ -1,4 +1,4 @@
-//! skillbus-sim: simulators behind the [`skillbus_bus::Env`] trait.
+//! skillbus-sim: simulators behind the [`skillbus_wire::Env`] trait.
 //!
 //! [`pinball`] is the Pinball domain with the reference physics; [`playroom`] is the Continuous
 //! Playroom of chapter 4 with its task features and abstraction library. Simulators do no I/O besides

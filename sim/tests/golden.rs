@@ -1,6 +1,6 @@
 //! Golden parity: replaying the recorded actions reproduces every recorded state.
 //!
-//! `shared/data/pinball/golden/{java,rlpy}_simple_seed1.csv` hold five episodes of seeded random
+//! `tests/fixtures/pinball-golden/{java,rlpy}_simple_seed1.csv` hold five episodes of seeded random
 //! actions on the simple table, capped at 1000 steps, one row per reset (`action = -1`) and per
 //! step: `ep,t,action,reward,terminal,x,y,xdot,ydot`. The RLPy file is shorter because its third
 //! episode reaches the goal at step 412 and ends there (terminal), while every Java episode runs
@@ -9,9 +9,9 @@
 // A test crate: failing loudly is the point.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 struct Row {
     ep: u64,
@@ -103,7 +103,7 @@ fn replay(path: &str, rules: Rules) -> (f64, usize, usize) {
 
 fn golden(name: &str) -> String {
     format!(
-        "{}/../../shared/data/pinball/golden/{name}",
+        "{}/../tests/fixtures/pinball-golden/{name}",
         env!("CARGO_MANIFEST_DIR")
     )
 }

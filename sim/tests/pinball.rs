@@ -6,10 +6,10 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Action, Transition};
-use skillbus_bus::{Env, EnvError};
 use skillbus_sim::pinball::physics::DRAG;
 use skillbus_sim::pinball::{GOAL_REWARD, Pinball, PinballConfig, PinballOptions, Rules};
+use skillbus_wire::msg::{Action, Transition};
+use skillbus_wire::{Env, EnvError};
 
 fn env(config: &str, rules: Rules) -> Pinball {
     Pinball::new(

@@ -8,8 +8,6 @@
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Action, ActionSpace, Transition};
-use skillbus_bus::{Env, EnvError};
 use skillbus_learn::AbstractionMap;
 use skillbus_sim::playroom::features::task_feature_values;
 use skillbus_sim::playroom::layout::is_valid_layout;
@@ -18,6 +16,8 @@ use skillbus_sim::playroom::{
     Direction, Effector, Event, NUM_ACTIONS, Object, OptionTarget, PlayAction, Playroom,
     PlayroomOptions, Room, SQUEAK_REWARD, STATE_DIM, scripted_action,
 };
+use skillbus_wire::msg::{Action, ActionSpace, Transition};
+use skillbus_wire::{Env, EnvError};
 
 fn env() -> Playroom {
     Playroom::new(PlayroomOptions::default())
@@ -359,8 +359,8 @@ fn the_seventeen_abstractions_resolve_against_the_state() {
 
 #[test]
 fn the_spec_survives_the_codec() {
-    use skillbus_bus::codec::{decode, encode};
-    use skillbus_bus::msg::{EnvSpec, Message};
+    use skillbus_wire::codec::{decode, encode};
+    use skillbus_wire::msg::{EnvSpec, Message};
     let spec = env().spec().clone();
     let bytes = encode(&spec).unwrap();
     assert!(bytes.len() < 64 * 1024, "{} bytes", bytes.len());

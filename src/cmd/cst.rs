@@ -147,7 +147,7 @@ fn segment(bus_args: &BusArgs, a: SegmentArgs) -> Result<()> {
             .add(t.clone())
             .with_context(|| format!("segmenting trajectory {}", t.id))?;
     }
-    skills.created_ms = skillbus_cst::service::unix_ms();
+    skills.created_ms = skillbus_services::cst::unix_ms();
     let reply = builder.reply("cst-cli", &skills)?;
     for s in &reply.segments {
         let parts: Vec<String> = s

@@ -5,11 +5,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use skillbus_abstraction::service::RemoteSession;
 use skillbus_abstraction::{SelectionSession, SelectorConfig};
 use skillbus_bus::msg::{EpisodeStat, LibrarySource, SelectionParams, SelectionSetup};
 use skillbus_bus::{Bus, Env, Name};
 use skillbus_playroom::{OptionKind, PlayroomAgent, SessionFactory, local_sessions};
+use skillbus_services::abstraction::RemoteSession;
 
 use super::BusArgs;
 use super::agent::RemoteArgs;

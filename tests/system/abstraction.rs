@@ -10,8 +10,8 @@ use std::time::Duration;
 
 use rand::SeedableRng;
 use skillbus_abstraction::SelectionSession;
-use skillbus_abstraction::service::{ClientError, RemoteSession};
 use skillbus_bus::msg::{LibrarySource, SelectionParams, SelectionSetup, Trajectory};
+use skillbus_services::abstraction::{ClientError, RemoteSession};
 use skillbus_sim::playroom::{OptionTarget, SamplePolicy, option_trajectory};
 
 use crate::support::{Hub, WAIT, eventually};

@@ -155,8 +155,8 @@ fn remote_env_steps_equal_in_process_and_fail_fast_when_the_sim_dies() {
     );
     assert!(
         matches!(
-            err,
-            EnvError::Bus(BusError::NoResponder { .. } | BusError::Timeout { .. })
+            skillbus_bus::env::bus_error(&err),
+            Some(BusError::NoResponder { .. } | BusError::Timeout { .. })
         ),
         "unexpected error: {err}"
     );

@@ -16,11 +16,11 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{Sample, Selector, SelectorConfig};
-use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 use skillbus_sim::playroom::{
     NUM_ACTIONS, OptionTarget, STATE_DIM as PLAYROOM_DIM, SamplePolicy, abstraction_library,
     option_trajectory,
 };
+use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
 /// 3 effectors × 2 + 6 objects × 2 raw positions, then 120 task features.
 const RAW: u32 = 18;

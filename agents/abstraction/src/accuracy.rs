@@ -4,8 +4,8 @@
 //! fraction of correct selections (with a Wilson 95 % interval) and the mean posterior of the
 //! correct abstraction ("mean selection confidence for the correct abstraction", Fig. 4.7).
 
-use skillbus_bus::msg::Trajectory;
 use skillbus_learn::harness::summarize;
+use skillbus_wire::msg::Trajectory;
 
 use crate::error::SelectError;
 use crate::selector::Selector;
@@ -157,7 +157,7 @@ pub fn wilson_interval(successes: usize, n: usize) -> (f64, f64) {
 mod tests {
     use super::*;
     use crate::config::SelectorConfig;
-    use skillbus_bus::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature};
+    use skillbus_wire::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature};
 
     fn abstraction(name: &str, var: u32) -> Abstraction {
         Abstraction {

@@ -1,7 +1,7 @@
 //! Parameters of abstraction selection, with the seed's §4.2.2–4.3 values as defaults.
 
 use crate::error::SelectError;
-pub use skillbus_bus::msg::SampleCount;
+pub use skillbus_wire::msg::SampleCount;
 
 /// Default regularisation η (seed §4.2.2: "η = 0.0001").
 pub const DEFAULT_ETA: f64 = 1e-4;

@@ -1,7 +1,7 @@
 //! Why abstraction selection refused a call: every variant names what was wrong and where.
 
-use skillbus_bus::msg::TrajectoryError;
 use skillbus_learn::LearnError;
+use skillbus_wire::msg::TrajectoryError;
 
 /// Errors of the selection core.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -14,8 +14,8 @@
 //! [`InitialValue::upgrade`] carries w over exactly: each weight moves to the feature with the
 //! same coefficient vector c in the target basis.
 
-use skillbus_bus::msg::{FourierKind, FourierSpec, LinearPolicy};
 use skillbus_learn::FourierBasis;
+use skillbus_wire::msg::{FourierKind, FourierSpec, LinearPolicy};
 
 use crate::error::SelectError;
 

@@ -19,7 +19,7 @@
 //!   BIC ([`SampleCount`]: the seed's m or an effective size of the weights); [`error`]: typed
 //!   errors.
 //! * [`wire`]: the `abstraction/select` messages to and from the core types (pure).
-//! * `service` (feature `service`): the bus service and its clients, the only I/O.
+//! * The bus service and its clients live in `skillbus-services` (this crate does no I/O).
 
 pub mod accuracy;
 pub mod config;
@@ -31,8 +31,6 @@ pub mod posterior;
 pub mod ranking;
 pub mod sample;
 pub mod selector;
-#[cfg(feature = "service")]
-pub mod service;
 pub mod session;
 pub mod statistics;
 mod tracker;

@@ -6,7 +6,7 @@
 //! state-value function V over the abstraction's basis. The action is still checked when given,
 //! so a sample meant for another environment is refused.
 
-use skillbus_bus::msg::Action;
+use skillbus_wire::msg::Action;
 
 use crate::config::check_rho;
 use crate::error::{SelectError, all_finite, finite};

@@ -7,7 +7,7 @@
 //! kept apart until it ends and are then added to the sums (§4.1.2). Rankings use finished
 //! trajectories only: the returns of an unfinished one are not known yet.
 
-use skillbus_bus::msg::{Abstraction, Trajectory, Transition};
+use skillbus_wire::msg::{Abstraction, Trajectory, Transition};
 
 use crate::config::{SampleCount, SelectorConfig};
 use crate::error::SelectError;

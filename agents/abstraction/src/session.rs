@@ -3,7 +3,7 @@
 //! [`SelectionSession`]; [`LocalSession`] runs the selector in process, and the bus client of
 //! `skillbus serve abstraction` runs it in another process.
 
-use skillbus_bus::msg::Trajectory;
+use skillbus_wire::msg::Trajectory;
 
 use crate::error::SelectError;
 use crate::ranking::Selection;

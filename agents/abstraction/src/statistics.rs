@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::trajectory::TrajectoryStats;
-use skillbus_bus::msg::SampleCount;
+use skillbus_wire::msg::SampleCount;
 
 /// Summed statistics of finished trajectories over `q` features.
 #[derive(Debug, Clone, PartialEq)]

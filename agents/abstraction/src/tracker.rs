@@ -4,8 +4,8 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Abstraction, FourierSpec};
 use skillbus_learn::{AbstractionMap, FourierBasis};
+use skillbus_wire::msg::{Abstraction, FourierSpec};
 
 use crate::error::SelectError;
 use crate::statistics::Statistics;

@@ -1,9 +1,9 @@
-//! Between the selection core and the `abstraction/select` messages of `skillbus_bus::msg`:
+//! Between the selection core and the `abstraction/select` messages of `skillbus_wire::msg`:
 //! a setup becomes a [`Selector`], a [`Selection`] becomes a reply, and a reply becomes a
 //! [`Selection`] again. Pure conversions; the service and its clients do the I/O.
 
-use skillbus_bus::msg::{Abstraction, SelectionSetup};
-use skillbus_bus::msg::{
+use skillbus_wire::msg::{Abstraction, SelectionSetup};
+use skillbus_wire::msg::{
     AbstractionScore, Action, ActionSpace, EnvSpec, FitScore, InitialWeights, SelectionParams,
     SelectionReply, Trajectory,
 };
@@ -260,7 +260,7 @@ pub fn as_sent(selection: &Selection) -> Selection {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use skillbus_bus::msg::{FourierKind, FourierSpec, LibrarySource, StateFeature};
+    use skillbus_wire::msg::{FourierKind, FourierSpec, LibrarySource, StateFeature};
 
     fn lib() -> Vec<Abstraction> {
         let spec = FourierSpec {

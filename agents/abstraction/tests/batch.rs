@@ -9,8 +9,8 @@ mod support;
 use skillbus_abstraction::{
     Sample, SampleCount, Selector, SelectorConfig, Statistics, TrajectoryStats, fit,
 };
-use skillbus_bus::msg::{Action, FourierKind, StateFeature, Transition};
 use skillbus_learn::FourierBasis;
+use skillbus_wire::msg::{Action, FourierKind, StateFeature, Transition};
 use support::{FeatTraj, abstraction, batch, close, returns, rho_bar, spec, trajectory};
 
 fn incremental(trajs: &[FeatTraj], gamma: f64) -> Statistics {

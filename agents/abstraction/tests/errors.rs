@@ -6,10 +6,10 @@
 mod support;
 
 use skillbus_abstraction::{Prior, Sample, SelectError, Selector, SelectorConfig};
-use skillbus_bus::msg::{Action, FourierKind, StateFeature};
+use skillbus_wire::msg::{Action, FourierKind, StateFeature};
 use support::{abstraction, spec, trajectory};
 
-fn library() -> Vec<skillbus_bus::msg::Abstraction> {
+fn library() -> Vec<skillbus_wire::msg::Abstraction> {
     vec![
         abstraction("a", vec![StateFeature::Var(0)], spec(2, FourierKind::Full)),
         abstraction(
@@ -28,7 +28,7 @@ fn selector(eta: f64) -> Selector {
     Selector::new(&library(), 2, 3, config).unwrap()
 }
 
-fn good() -> skillbus_bus::msg::Trajectory {
+fn good() -> skillbus_wire::msg::Trajectory {
     trajectory(
         "good",
         vec![

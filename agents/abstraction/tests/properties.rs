@@ -9,7 +9,7 @@ use proptest::prelude::*;
 use skillbus_abstraction::{
     SampleCount, Selector, SelectorConfig, Statistics, TrajectoryStats, fit,
 };
-use skillbus_bus::msg::{Abstraction, FourierKind, StateFeature, Trajectory};
+use skillbus_wire::msg::{Abstraction, FourierKind, StateFeature, Trajectory};
 use support::{FeatTraj, abstraction, batch, close, spec, trajectory};
 
 fn feat_traj(q: usize) -> impl Strategy<Value = FeatTraj> {

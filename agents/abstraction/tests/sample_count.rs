@@ -9,11 +9,11 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{SampleCount, Selector, SelectorConfig};
-use skillbus_bus::msg::Trajectory;
 use skillbus_sim::playroom::features::{differences_abstraction, pair_abstraction};
 use skillbus_sim::playroom::{
     NUM_ACTIONS, OptionTarget, STATE_DIM, SamplePolicy, option_trajectory,
 };
+use skillbus_wire::msg::Trajectory;
 
 fn target(name: &str) -> OptionTarget {
     OptionTarget::all()

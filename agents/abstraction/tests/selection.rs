@@ -8,8 +8,8 @@ mod support;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{Commitment, Decision, DecisionRule, Prior, Selector, SelectorConfig};
-use skillbus_bus::msg::{Abstraction, FourierKind, StateFeature, Trajectory};
 use skillbus_learn::FourierBasis;
+use skillbus_wire::msg::{Abstraction, FourierKind, StateFeature, Trajectory};
 use support::{abstraction, spec, trajectory};
 
 fn library() -> Vec<Abstraction> {

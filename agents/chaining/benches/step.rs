@@ -6,10 +6,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_chaining::{ChainingAgent, ChainingConfig};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 fn setup(episodes: usize, discover: bool) -> (ChainingAgent, Pinball) {
     let mut env = Pinball::new(

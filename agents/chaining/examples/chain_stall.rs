@@ -14,9 +14,9 @@
 mod common;
 
 use common::{arg, chaining_run};
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_chaining::{ChainingAgent, Stage};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 fn dist(a: &[f64], b: &[f64]) -> f64 {
     a.iter()

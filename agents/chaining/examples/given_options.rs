@@ -13,9 +13,9 @@
 mod common;
 
 use common::{arg, chaining_run, table};
-use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, SkillTree, Stage, TracePoint};
 use skillbus_learn::harness::splitmix64_mix;
+use skillbus_wire::Env;
 
 fn stage(s: &Stage) -> String {
     match s {

@@ -12,9 +12,9 @@
 mod common;
 
 use common::{arg, chaining_run};
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_chaining::{ChainingAgent, OffPolicy};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let episodes = arg(2, 250);

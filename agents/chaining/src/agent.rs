@@ -8,7 +8,6 @@ use std::collections::VecDeque;
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Abstraction, ActionSpace, EnvSpec};
 use skillbus_learn::InitiationClassifier;
 use skillbus_learn::flat::sarsa_agent;
 use skillbus_learn::options::{
@@ -16,6 +15,7 @@ use skillbus_learn::options::{
     OptionPolicyConfig, SkillOption,
 };
 use skillbus_learn::{AbstractionMap, ConvergenceTest, LogisticClassifier};
+use skillbus_wire::msg::{Abstraction, ActionSpace, EnvSpec};
 
 use crate::config::{ChainingConfig, InitialValue, OffPolicy};
 use crate::error::ChainingError;

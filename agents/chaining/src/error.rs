@@ -1,7 +1,7 @@
 //! Errors of the skill-chaining agent.
 
-use skillbus_bus::EnvError;
 use skillbus_learn::LearnError;
+use skillbus_wire::EnvError;
 
 /// Why skill chaining could not go on.
 #[derive(Debug, thiserror::Error)]

@@ -7,9 +7,9 @@
 //! (the whole state under the option basis of Table 3.1; the logistic classifier of §3.3.1), so
 //! that given and discovered options are alike.
 
-use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 use skillbus_learn::options::{OptionLinks, SkillOption, TakenOption};
 use skillbus_learn::{LogisticClassifier, LogisticConfig};
+use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
 use crate::agent::LearnedOptions;
 use crate::config::{ChainingConfig, InitiationConfig};
@@ -134,10 +134,10 @@ mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
     use crate::ChainingAgent;
-    use skillbus_bus::Env;
     use skillbus_learn::options::{EpisodeEnd, OptionPolicy, OptionPolicyConfig};
     use skillbus_learn::{AbstractionMap, InitiationClassifier};
     use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
+    use skillbus_wire::Env;
 
     fn env() -> Pinball {
         let table = PinballConfig::resolve("simple").unwrap();

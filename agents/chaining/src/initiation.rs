@@ -20,9 +20,9 @@
 //! b_max = 3 such options failed about 20 times an episode by episode 240 (250 steps each) and
 //! the trees grew to about 90 options.
 
-use skillbus_bus::msg::Classifier;
 use skillbus_learn::classifier::PointIndex;
 use skillbus_learn::{InitiationClassifier, LearnError, LogisticClassifier};
+use skillbus_wire::msg::Classifier;
 
 /// See the module docs.
 #[derive(Debug, Clone)]

@@ -5,7 +5,7 @@
 //! The wire classifier is the option's own; that it excludes the sets of its siblings and
 //! ancestors (seed §3.2.3) is a rule of the tree, carried by `parent` and the sibling links.
 
-use skillbus_bus::msg::{Provenance, SkillDef, Termination};
+use skillbus_wire::msg::{Provenance, SkillDef, Termination};
 
 use crate::agent::ChainingAgent;
 use crate::tree::Stage;

@@ -3,10 +3,10 @@
 //! the tree rules (b_max, parents, exclusions), determinism, and options given to a new agent.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, InitialValue, OffPolicy, Stage, Target};
 use skillbus_learn::FlatLearner;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
+use skillbus_wire::Env;
 
 fn table(name: &str, seed: u64) -> Pinball {
     Pinball::new(

@@ -11,10 +11,10 @@ use std::time::Duration;
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 use skillbus_cst::synthetic::{abstraction_models, abstraction_segments, piecewise_linear};
 use skillbus_cst::{Model, NoisePrior, SegmentBasis, Segmenter, SegmenterConfig};
 use skillbus_learn::AbstractionMap;
+use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
 fn pinball_model(merge_order: Option<u32>) -> Model {
     let abs = Abstraction {

@@ -5,9 +5,9 @@
 //!
 //!     cargo run --release -p skillbus-cst --example cst_accuracy -- [INSTANCES] [TOLERANCE]
 
-use skillbus_bus::msg::NoisePriorReading;
 use skillbus_cst::CstError;
 use skillbus_cst::accuracy::scenarios;
+use skillbus_wire::msg::NoisePriorReading;
 
 fn main() -> Result<(), CstError> {
     let mut args = std::env::args().skip(1);

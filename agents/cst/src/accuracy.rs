@@ -3,7 +3,7 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::NoisePriorReading;
+use skillbus_wire::msg::NoisePriorReading;
 
 use crate::config::SegmenterConfig;
 use crate::error::CstError;

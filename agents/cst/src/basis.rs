@@ -2,10 +2,10 @@
 //! functions, §5.2.1) or a tensor polynomial over inputs scaled to `[0, 1]` (the linear and
 //! quadratic models of seed Fig. 5.1).
 
-use skillbus_bus::msg::FourierSpec;
 use skillbus_learn::poly::PolyFeatures;
 use skillbus_learn::scale::unit;
 use skillbus_learn::{Basis, FourierBasis};
+use skillbus_wire::msg::FourierSpec;
 
 use crate::error::CstError;
 
@@ -102,7 +102,7 @@ impl SegmentBasis {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
-    use skillbus_bus::msg::FourierKind;
+    use skillbus_wire::msg::FourierKind;
 
     #[test]
     fn polynomial_scales_then_expands() {

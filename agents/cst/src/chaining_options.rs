@@ -17,11 +17,11 @@
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::Action;
 use skillbus_chaining::given::{initiation_classifier, option_abstraction};
 use skillbus_chaining::{ChainingConfig, GivenOption, LearnedOptions};
 use skillbus_learn::options::{EpisodeEnd, OptionPolicy, OptionPolicyConfig, SkillOption};
 use skillbus_learn::{AbstractionMap, InitiationClassifier};
+use skillbus_wire::msg::Action;
 
 use crate::error::CstError;
 use crate::returns::returns;

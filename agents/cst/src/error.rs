@@ -33,7 +33,7 @@ pub enum CstError {
     #[error("segment statistics of different shapes or discounts cannot be combined ({reason})")]
     Incompatible { reason: &'static str },
     #[error("trajectory: {0}")]
-    Trajectory(#[from] skillbus_bus::msg::TrajectoryError),
+    Trajectory(#[from] skillbus_wire::msg::TrajectoryError),
     #[error(transparent)]
     Learn(#[from] LearnError),
     #[error("policy fit: {0}")]

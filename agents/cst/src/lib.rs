@@ -42,8 +42,6 @@ pub mod returns;
 pub mod ridge;
 pub mod segment;
 pub mod segmenter;
-#[cfg(feature = "service")]
-pub mod service;
 pub mod skills;
 pub mod stats;
 pub mod synthetic;

@@ -3,8 +3,8 @@
 //! "the same function approximator used for learning"), and a prior weight p(q).
 
 use rand::Rng;
-use skillbus_bus::msg::FourierSpec;
 use skillbus_learn::AbstractionMap;
+use skillbus_wire::msg::FourierSpec;
 
 use crate::basis::SegmentBasis;
 use crate::error::CstError;

@@ -4,12 +4,12 @@
 //! then the tree's skills ([`crate::skills`]) and the wire reply. Used by the `cst/segment`
 //! service, its streaming mode and `skillbus cst segment`; no I/O.
 
-use skillbus_bus::keys::Name;
-use skillbus_bus::msg::{
+use skillbus_learn::AbstractionMap;
+use skillbus_wire::keys::Name;
+use skillbus_wire::msg::{
     Abstraction, Action, ActionSpace, EnvSpec, FourierSpec, SegmentInfo, SegmentParams,
     SegmentReply, SkillDef, SkillTree as WireTree, Trajectory, TrajectorySegments,
 };
-use skillbus_learn::AbstractionMap;
 
 use crate::alignment::AlignmentBias;
 use crate::config::SegmenterConfig;

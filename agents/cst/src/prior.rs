@@ -1,7 +1,7 @@
 //! The priors of the segment model (DESIGN §5): the conjugate noise/weight prior of the
 //! marginal likelihood, and the geometric segment-length prior with expected length k.
 
-use skillbus_bus::msg::NoisePriorReading;
+use skillbus_wire::msg::NoisePriorReading;
 
 use crate::error::{CstError, check_positive};
 

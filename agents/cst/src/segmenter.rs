@@ -22,7 +22,7 @@ use std::sync::Arc;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::Trajectory;
+use skillbus_wire::msg::Trajectory;
 
 use crate::config::SegmenterConfig;
 use crate::error::CstError;

@@ -13,10 +13,10 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{
+use skillbus_learn::{ClassWeighting, InitiationClassifier, LogisticClassifier, LogisticConfig};
+use skillbus_wire::msg::{
     Abstraction, Action, FourierSpec, LinearPolicy, Provenance, SkillDef, Termination, Trajectory,
 };
-use skillbus_learn::{ClassWeighting, InitiationClassifier, LogisticClassifier, LogisticConfig};
 
 use crate::basis::SegmentBasis;
 use crate::error::CstError;
@@ -294,7 +294,7 @@ fn initiation(
     members: &[(usize, usize)],
     demos: &[Demonstration<'_>],
     config: &SkillsConfig,
-) -> Result<skillbus_bus::msg::Classifier, CstError> {
+) -> Result<skillbus_wire::msg::Classifier, CstError> {
     let examples = initiation_examples(members, demos);
     if !examples.iter().any(|(_, y)| *y) {
         return Err(CstError::Skill {

@@ -4,8 +4,8 @@
 //! example, the benches and the ruptures comparison; [`crate::accuracy`] scores against them.
 
 use rand::Rng;
-use skillbus_bus::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature, Trajectory};
 use skillbus_learn::AbstractionMap;
+use skillbus_wire::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature, Trajectory};
 
 use crate::basis::SegmentBasis;
 use crate::error::CstError;

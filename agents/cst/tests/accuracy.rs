@@ -7,9 +7,9 @@
 use proptest::prelude::*;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::NoisePriorReading;
 use skillbus_cst::accuracy::{Scenario, Tally, scenarios};
 use skillbus_cst::{NoisePrior, Segmenter, SegmenterConfig, returns, synthetic};
+use skillbus_wire::msg::NoisePriorReading;
 
 #[test]
 fn changepoints_and_models_are_recovered_across_random_instances() {

@@ -5,11 +5,11 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Action, SkillDef, Termination, Trajectory};
 use skillbus_cst::synthetic::abstractions;
 use skillbus_cst::{ActionShape, CstSetup, EnvShape, SkillsConfig, TreeBuilder};
 use skillbus_learn::FourierBasis;
 use skillbus_learn::classifier::accepts;
+use skillbus_wire::msg::{Action, SkillDef, Termination, Trajectory};
 
 mod support;
 use support::{VARS, demos, params, skills};
@@ -33,7 +33,7 @@ fn build(trajectories: &[Trajectory]) -> (TreeBuilder, SkillsConfig) {
 
 fn value(def: &SkillDef, state: &[f64]) -> f64 {
     let x = match def.abstraction.features[0] {
-        skillbus_bus::msg::StateFeature::Var(i) => state[i as usize],
+        skillbus_wire::msg::StateFeature::Var(i) => state[i as usize],
         _ => unreachable!(),
     };
     let basis = FourierBasis::new(def.policy.fourier, def.abstraction.bounds.clone()).unwrap();

@@ -1,6 +1,6 @@
 //! The demonstrators' errors.
 
-use skillbus_bus::EnvError;
+use skillbus_wire::EnvError;
 
 /// Why a plan or a demonstration failed.
 #[derive(Debug, thiserror::Error)]

@@ -9,7 +9,7 @@
 //! - [`DistanceField`]: shortest-path distances to a goal over the free cells of a grid
 //!   (Dijkstra), the rollout value where the goal is beyond the horizon;
 //! - [`PinballDemonstrator`]: the two together on a Pinball table, producing
-//!   [`Trajectory`](skillbus_bus::msg::Trajectory)s from each start point, deterministic per seed.
+//!   [`Trajectory`](skillbus_wire::msg::Trajectory)s from each start point, deterministic per seed.
 //!
 //! No I/O: the CLI (`skillbus demo pinball`) writes the files.
 

@@ -3,9 +3,9 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::Env;
-use skillbus_bus::msg::{Action, Trajectory};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+use skillbus_wire::Env;
+use skillbus_wire::msg::{Action, Trajectory};
 
 use crate::distance::DistanceField;
 use crate::error::DemoError;

@@ -11,8 +11,8 @@
 //! the next call's warm start. The environment is restored before returning.
 
 use rand::Rng;
-use skillbus_bus::Env;
-use skillbus_bus::msg::{Action, ActionSpace};
+use skillbus_wire::Env;
+use skillbus_wire::msg::{Action, ActionSpace};
 
 use crate::error::DemoError;
 use crate::snapshot::Snapshot;
@@ -287,8 +287,8 @@ mod tests {
     use super::*;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
-    use skillbus_bus::EnvError;
-    use skillbus_bus::msg::{EnvSpec, Observation, Transition};
+    use skillbus_wire::EnvError;
+    use skillbus_wire::msg::{EnvSpec, Observation, Transition};
 
     /// A walk on the integers from 0: actions −1, 0, +1; reward −1 a step, +100 on reaching
     /// `goal` (terminal).

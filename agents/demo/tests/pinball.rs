@@ -5,10 +5,10 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_demo::{DemoConfig, Demonstration, PinballDemonstrator, Planner, PlannerConfig};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 fn hard_two() -> PinballConfig {
     PinballConfig::builtin("hard-two").unwrap()

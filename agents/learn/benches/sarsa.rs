@@ -9,9 +9,9 @@ use std::hint::black_box;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{FourierKind, FourierSpec};
 use skillbus_learn::kernels::{axpy, dot};
 use skillbus_learn::{Agent, FourierBasis, TdConfig};
+use skillbus_wire::msg::{FourierKind, FourierSpec};
 
 const BOUNDS: [(f64, f64); 4] = [(0.0, 1.0), (0.0, 1.0), (-1.0, 1.0), (-1.0, 1.0)];
 

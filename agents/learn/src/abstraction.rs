@@ -1,8 +1,8 @@
 //! Abstractions as maps (seed §4.1): σ computes the abstract features from the full state, τ
-//! restricts the actions; built from the wire form [`skillbus_bus::msg::Abstraction`].
+//! restricts the actions; built from the wire form [`skillbus_wire::msg::Abstraction`].
 
 use rand::Rng;
-use skillbus_bus::msg::{Abstraction, FourierSpec, StateFeature};
+use skillbus_wire::msg::{Abstraction, FourierSpec, StateFeature};
 
 use crate::error::{LearnError, check_finite, check_len};
 use crate::fourier::FourierBasis;
@@ -278,7 +278,7 @@ fn resolve(f: &StateFeature, state_dim: usize, depth: usize) -> Result<Feature, 
 mod tests {
     use super::*;
     use rand::SeedableRng;
-    use skillbus_bus::msg::FourierKind;
+    use skillbus_wire::msg::FourierKind;
 
     fn abs(features: Vec<StateFeature>, actions: Option<Vec<u32>>) -> Abstraction {
         Abstraction {

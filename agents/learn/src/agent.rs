@@ -2,7 +2,7 @@
 //! of [`TdControl`], with a seeded RNG for exploration and one for random abstract features.
 //!
 //! ```
-//! use skillbus_bus::msg::{FourierKind, FourierSpec};
+//! use skillbus_wire::msg::{FourierKind, FourierSpec};
 //! use skillbus_learn::{Agent, FourierBasis, TdConfig};
 //!
 //! let spec = FourierSpec { order: 4, kind: FourierKind::Full };
@@ -19,7 +19,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::LinearPolicy;
+use skillbus_wire::msg::LinearPolicy;
 
 use crate::abstraction::AbstractionMap;
 use crate::basis::Basis;

@@ -101,7 +101,7 @@ impl StateEncoder<FourierBasis> {
 mod tests {
     use super::*;
     use rand::SeedableRng;
-    use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
+    use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
     #[test]
     fn encodes_through_the_abstraction() {

@@ -1,6 +1,6 @@
 //! Errors of the learning core: bad configurations, mismatched shapes, non-finite data.
 
-use skillbus_bus::msg::FourierKind;
+use skillbus_wire::msg::FourierKind;
 
 use crate::classifier::ClassifierError;
 
@@ -58,8 +58,8 @@ pub enum LearnError {
     },
     #[error("policy basis {got:?} differs from the agent's {expected:?}")]
     PolicyBasis {
-        got: skillbus_bus::msg::FourierSpec,
-        expected: skillbus_bus::msg::FourierSpec,
+        got: skillbus_wire::msg::FourierSpec,
+        expected: skillbus_wire::msg::FourierSpec,
     },
     #[error("QP solver failed: {status}")]
     Solver { status: String },

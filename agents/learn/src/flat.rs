@@ -2,11 +2,11 @@
 //! seed's baseline agent without options (§3.3.1: Sarsa, γ = 1, ε = 0.01, 4th-order full
 //! Fourier basis, α = 0.001 on the first Pinball instance).
 //!
-//! The same code runs an in-process simulator (experiments) and a [`skillbus_bus::env`]
+//! The same code runs an in-process simulator (experiments) and a [`skillbus_wire::env`]
 //! `RemoteEnv` (a learner on another host): it only sees the `Env` trait.
 
-use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, FourierKind, FourierSpec, LinearPolicy};
-use skillbus_bus::{Env, EnvError};
+use skillbus_wire::msg::{Action, ActionSpace, EnvSpec, FourierKind, FourierSpec, LinearPolicy};
+use skillbus_wire::{Env, EnvError};
 
 use crate::agent::Agent;
 use crate::error::LearnError;

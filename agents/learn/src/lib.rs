@@ -3,7 +3,7 @@
 //!
 //! * [`fourier`]: the Fourier basis (eq. 2.3), full and independent, fast evaluation by angle
 //!   addition, per-feature step sizes α/‖c‖; [`basis`]: the [`Basis`] trait and a one-hot basis.
-//! * [`abstraction`]: σ and τ of a wire [`skillbus_bus::msg::Abstraction`]; [`encoder`]: state →
+//! * [`abstraction`]: σ and τ of a wire [`skillbus_wire::msg::Abstraction`]; [`encoder`]: state →
 //!   (σ) → φ without allocating.
 //! * [`qfunction`]: one weight vector per action, Q(s, ·), wire `LinearPolicy` conversion.
 //! * [`td`]: Sarsa(λ) and Watkins's Q(λ), accumulating or replacing traces, ε-greedy with a

@@ -1,7 +1,7 @@
 //! Linear action-value functions (seed eq. 2.2 per action): one weight vector per action over a
 //! shared basis, Q(s, a) = w_a · φ(s), stored action-major in one contiguous buffer.
 
-use skillbus_bus::msg::{FourierSpec, LinearPolicy};
+use skillbus_wire::msg::{FourierSpec, LinearPolicy};
 
 use crate::error::{LearnError, check_len};
 use crate::kernels::dot;
@@ -151,7 +151,7 @@ pub(crate) fn values_into(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use skillbus_bus::msg::FourierKind;
+    use skillbus_wire::msg::FourierKind;
 
     #[test]
     fn values_and_policy_round_trip() {

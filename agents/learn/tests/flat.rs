@@ -2,9 +2,9 @@
 //! agent must walk right to the goal. It must learn to do so, and respect the step cap.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, Observation, Transition, VarSpec};
-use skillbus_bus::{Env, EnvError};
 use skillbus_learn::{FlatConfig, FlatLearner, TraceKind};
+use skillbus_wire::msg::{Action, ActionSpace, EnvSpec, Observation, Transition, VarSpec};
+use skillbus_wire::{Env, EnvError};
 
 /// Position in [0, 1], actions left/right move 0.1, the goal is x ≥ 1 (reward 0 there, −1 per
 /// step otherwise). The optimal return from x = 0 is −9 (10 steps, the last one reaching it).

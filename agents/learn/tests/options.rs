@@ -3,7 +3,6 @@
 //! executions not learned from, SMDP updates of the task value, intra-option value updates.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 use skillbus_learn::options::{
     Choice, EndReason, EpisodeEnd, OptionAgent, OptionAgentConfig, OptionPolicy,
     OptionPolicyConfig, SkillOption,
@@ -11,6 +10,7 @@ use skillbus_learn::options::{
 use skillbus_learn::{
     AbstractionMap, Agent, FourierBasis, LogisticClassifier, LogisticConfig, TdConfig,
 };
+use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
 /// x ∈ [0, 1]; action 0: x −= 0.1, action 1: x += 0.1 (clamped); x ≥ 0.95 is the goal.
 fn env_step(x: f64, a: u32) -> (f64, f64, bool) {

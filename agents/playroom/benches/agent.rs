@@ -5,10 +5,10 @@
 use std::fmt::Debug;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_playroom::{OptionKind, PlayroomAgent, PlayroomConfig, local_sessions};
 use skillbus_sim::playroom::{Playroom, PlayroomOptions};
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 /// Steps per iteration.
 const BATCH: u64 = 1000;

@@ -18,11 +18,11 @@
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Abstraction, ActionSpace, EnvSpec};
 use skillbus_learn::Agent;
 use skillbus_learn::td::SmdpReturn;
 use skillbus_sim::playroom::features::differences_abstraction;
 use skillbus_sim::playroom::{NUM_ACTIONS, OptionTarget, STATE_DIM};
+use skillbus_wire::msg::{Abstraction, ActionSpace, EnvSpec};
 
 use crate::config::PlayroomConfig;
 use crate::error::PlayroomError;

@@ -1,9 +1,9 @@
 //! One episode of the Playroom agent on any [`Env`]: the in-process simulator or a
 //! `RemoteEnv` on another host, with the same code.
 
-use skillbus_bus::Env;
-use skillbus_bus::msg::Action;
 use skillbus_learn::harness::EpisodeRecord;
+use skillbus_wire::Env;
+use skillbus_wire::msg::Action;
 
 use crate::agent::{EpisodeChanges, PlayroomAgent};
 use crate::error::PlayroomError;

@@ -1,8 +1,8 @@
 //! Errors of the Playroom agents.
 
 use skillbus_abstraction::{SelectError, SessionError};
-use skillbus_bus::EnvError;
 use skillbus_learn::LearnError;
+use skillbus_wire::EnvError;
 
 /// Why a Playroom agent could not go on.
 #[derive(Debug, thiserror::Error)]

@@ -11,9 +11,9 @@
 //! back to primitives.
 
 use skillbus_abstraction::InitialValue;
-use skillbus_bus::msg::Abstraction;
 use skillbus_learn::{AbstractionMap, Agent, FourierBasis};
 use skillbus_sim::playroom::{NUM_ACTIONS, OptionTarget, Room, STATE_DIM};
+use skillbus_wire::msg::Abstraction;
 
 use crate::error::PlayroomError;
 

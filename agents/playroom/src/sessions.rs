@@ -5,8 +5,8 @@
 use skillbus_abstraction::{
     LocalSession, SelectionSession, Selector, SelectorConfig, SessionError,
 };
-use skillbus_bus::msg::Abstraction;
 use skillbus_sim::playroom::{NUM_ACTIONS, OptionTarget, STATE_DIM};
+use skillbus_wire::msg::Abstraction;
 
 /// Opens a selection session for a new option.
 pub type SessionFactory =

@@ -6,8 +6,8 @@
 //! the commitment rule may switch the option's abstraction.
 
 use skillbus_abstraction::{Commitment, Decision, SelectionSession};
-use skillbus_bus::msg::{Abstraction, Action, Trajectory};
 use skillbus_sim::playroom::OptionTarget;
+use skillbus_wire::msg::{Abstraction, Action, Trajectory};
 
 use crate::config::PlayroomConfig;
 use crate::error::PlayroomError;

@@ -15,12 +15,12 @@
 //!   basis). The default: the seed is silent, and with `Gated` even agents given optimal
 //!   options stopped finishing episodes after the first (issue 6, helper playopt's notes).
 
-use skillbus_bus::msg::StateFeature;
 use skillbus_learn::{Basis, FourierBasis};
 use skillbus_sim::playroom::STATE_DIM;
 use skillbus_sim::playroom::features::{
     DIFF_BOUNDS, DIFFERENCES, GATED_OFF, TASK_FEATURES, TASK_FOURIER, differences, setting,
 };
+use skillbus_wire::msg::StateFeature;
 
 use crate::error::PlayroomError;
 

@@ -9,8 +9,6 @@ use std::sync::{Arc, Mutex};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{LocalSession, Selection, SelectionSession, Selector, SessionError};
-use skillbus_bus::Env;
-use skillbus_bus::msg::{Abstraction, Action, Trajectory};
 use skillbus_playroom::{
     OptionActions, OptionKind, PlayroomAgent, PlayroomConfig, SessionFactory, Skill, SkillLearner,
     SkillPolicy, SkillStart, local_sessions,
@@ -21,6 +19,8 @@ use skillbus_sim::playroom::sample::start_room;
 use skillbus_sim::playroom::{
     NUM_ACTIONS, OptionTarget, PlayAction, Playroom, PlayroomOptions, STATE_DIM, SamplePolicy,
 };
+use skillbus_wire::Env;
+use skillbus_wire::msg::{Abstraction, Action, Trajectory};
 
 fn env(seed: u64) -> Playroom {
     Playroom::new(PlayroomOptions {

@@ -6,7 +6,7 @@ use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use skillbus_bus::msg::Geometry;
+use skillbus_wire::msg::Geometry;
 
 use super::error::{FigureError, draw_err};
 use super::font::FONT_FAMILY;

@@ -4,7 +4,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use skillbus_bus::msg::Geometry;
+use skillbus_wire::msg::Geometry;
 
 use super::colormap::viridis;
 use super::error::{FigureError, draw_err};

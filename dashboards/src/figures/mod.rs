@@ -3,7 +3,7 @@
 //!
 //! - [`LearningCurves`]: mean return per episode with 95 % confidence bands, one line and band
 //!   per condition, from the harness's summary CSV (like the seed's Fig. 3.4);
-//! - [`TrajectoryFigure`]: an environment's [`Geometry`](skillbus_bus::msg::Geometry)
+//! - [`TrajectoryFigure`]: an environment's [`Geometry`](skillbus_wire::msg::Geometry)
 //!   (obstacles filled, named circles) with trajectory segments coloured by label (e.g. option);
 //! - [`Heatmap`]: a density or function [`Grid`] over a 2-D state slice with a colour bar.
 //!

@@ -4,7 +4,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use skillbus_bus::msg::Geometry;
+use skillbus_wire::msg::Geometry;
 
 use super::error::{FigureError, draw_err};
 use super::font::FONT_FAMILY;

@@ -16,7 +16,7 @@
 use std::fmt;
 use std::path::Path;
 
-use skillbus_bus::msg::{Geometry, Polygon};
+use skillbus_wire::msg::{Geometry, Polygon};
 
 /// The built-in configurations, by name, with their text (the files of `data/pinball/`).
 const BUILTINS: &[(&str, &str)] = &[

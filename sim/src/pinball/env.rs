@@ -1,10 +1,10 @@
-//! Pinball as a [`skillbus_bus::Env`]: options, spec, episodes, rewards and step cap.
+//! Pinball as a [`skillbus_wire::Env`]: options, spec, episodes, rewards and step cap.
 
 use crate::episode::EpisodeClock;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, Observation, Transition, VarSpec};
-use skillbus_bus::{Env, EnvError};
+use skillbus_wire::msg::{Action, ActionSpace, EnvSpec, Observation, Transition, VarSpec};
+use skillbus_wire::{Env, EnvError};
 
 use super::config::PinballConfig;
 use super::geometry::Table;

@@ -1,6 +1,6 @@
 //! Pinball (seed §3.3): Konidaris's domain with the reference physics of DESIGN.md §6.
 //!
-//! [`PinballConfig`] parses the table format, [`Pinball`] is the [`skillbus_bus::Env`], and
+//! [`PinballConfig`] parses the table format, [`Pinball`] is the [`skillbus_wire::Env`], and
 //! [`physics::step`] is the step itself, which reproduces the golden trajectories of
 //! `data/pinball/golden/` bit for bit under both [`Rules`].
 

@@ -1,10 +1,12 @@
-//! The Continuous Playroom as a [`skillbus_bus::Env`]: options, spec, episodes and drawing.
+//! The Continuous Playroom as a [`skillbus_wire::Env`]: options, spec, episodes and drawing.
 
 use crate::episode::EpisodeClock;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{Action, ActionSpace, EnvSpec, Geometry, Observation, Transition, VarSpec};
-use skillbus_bus::{Env, EnvError};
+use skillbus_wire::msg::{
+    Action, ActionSpace, EnvSpec, Geometry, Observation, Transition, VarSpec,
+};
+use skillbus_wire::{Env, EnvError};
 
 use super::features::abstraction_library;
 use super::layout::{fallback_objects, random_room};

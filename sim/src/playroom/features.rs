@@ -24,7 +24,7 @@
 //! independent basis, 1320 terms, the overall task's representation of §4.2.2). None restricts
 //! the actions: the seed's Playroom abstractions are state abstractions only.
 
-use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
+use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
 use super::state::{Effector, LIGHT, MUSIC, Object};
 use super::targets::OptionTarget;

@@ -8,7 +8,7 @@
 //! * [`features`]: the 30 differences, the 120 gated task features and the abstraction library;
 //! * [`script`]: a scripted policy that solves every layout;
 //! * [`sample`]: sample trajectories of one option target, optimal or random (seed §4.3);
-//! * [`env`]: [`Playroom`], the [`skillbus_bus::Env`].
+//! * [`env`]: [`Playroom`], the [`skillbus_wire::Env`].
 
 mod env;
 pub mod features;

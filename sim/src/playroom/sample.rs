@@ -8,7 +8,7 @@
 //! non-terminal.
 
 use rand::Rng;
-use skillbus_bus::msg::{Action, Trajectory};
+use skillbus_wire::msg::{Action, Trajectory};
 
 use super::layout::random_room;
 use super::rules::{NUM_ACTIONS, PlayAction, STEP_REWARD, apply};

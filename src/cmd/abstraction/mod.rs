@@ -14,11 +14,11 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
 use rand::SeedableRng;
-use skillbus_abstraction::service::{ClientError, RemoteSession, select_once};
 use skillbus_bus::msg::{
     Abstraction, LibrarySource, SampleCount, SelectionParams, SelectionReply, SelectionSetup,
     Trajectory,
 };
+use skillbus_services::abstraction::{ClientError, RemoteSession, select_once};
 use skillbus_sim::playroom::{OptionTarget, SamplePolicy, option_trajectory};
 
 use super::BusArgs;

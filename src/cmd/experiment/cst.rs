@@ -40,7 +40,7 @@ pub struct PinballCstArgs {
 pub struct DemoArgs {
     /// Folder of the demonstrations (`skillbus demo pinball`): pair K is
     /// `demo-s0-K.cbor`, `demo-s1-K.cbor`.
-    #[arg(long, default_value = "docs/results/pinball-demos")]
+    #[arg(long, default_value = "tests/fixtures/pinball-demos")]
     pub demos: PathBuf,
     /// Demonstration pairs to use.
     #[arg(long, default_value_t = 5)]

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use skillbus_abstraction::service::{SelectionService, ServiceConfig};
+use skillbus_services::abstraction::{SelectionService, ServiceConfig};
 
 use crate::cmd::BusArgs;
 

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use skillbus_cst::service::{CstService, ServiceConfig, StreamConfig, Streamer};
+use skillbus_services::cst::{CstService, ServiceConfig, StreamConfig, Streamer};
 
 use crate::cmd::BusArgs;
 use crate::cmd::cst::{read_library, read_params};

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use skillbus_abstraction::SampleCount;
-use skillbus_bus::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature, Trajectory};
+use skillbus_wire::msg::{Abstraction, Action, FourierKind, FourierSpec, StateFeature, Trajectory};
 
 /// One trajectory in feature space: φ per step, reward per step, ρ per step.
 #[derive(Debug, Clone)]

@@ -4,8 +4,8 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{FourierKind, FourierSpec, SegmentParams, Trajectory};
 use skillbus_cst::synthetic::{Skill, located_demonstration};
+use skillbus_wire::msg::{FourierKind, FourierSpec, SegmentParams, Trajectory};
 
 pub const VARS: usize = 4;
 pub const GAMMA: f64 = 0.9;

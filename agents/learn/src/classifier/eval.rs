@@ -1,6 +1,6 @@
 //! Evaluating a [`Classifier`] on a state: its decision value and whether it accepts the state.
 
-use skillbus_bus::msg::{Classifier, ClassifierKind};
+use skillbus_wire::msg::{Classifier, ClassifierKind};
 
 use crate::poly::PolyFeatures;
 use crate::scale::unit;

@@ -4,7 +4,7 @@
 
 use std::fmt::Debug;
 
-use skillbus_bus::msg::Classifier;
+use skillbus_wire::msg::Classifier;
 
 use crate::error::LearnError;
 

@@ -5,7 +5,7 @@
 
 use std::fmt::Debug;
 
-use skillbus_bus::msg::{Classifier, ClassifierKind};
+use skillbus_wire::msg::{Classifier, ClassifierKind};
 
 use super::data::LabelledSet;
 use super::learner::{InitiationClassifier, mean_abs_change};

@@ -9,7 +9,7 @@
 //! sample of the older ones followed by the new batch) in insertion order: p = σ(w·φ_i), w ← w + η c_i (y_i − p) φ_i, with c_i the weight of
 //! example i's class from the current class fractions. The set is {s : w·φ(s) ≥ 0}.
 
-use skillbus_bus::msg::ClassifierKind;
+use skillbus_wire::msg::ClassifierKind;
 
 use super::data::LabelledSet;
 use super::linear::{LinearClassifier, LinearFit};

@@ -1,5 +1,5 @@
 //! Initiation-set classifiers (seed §3.2.1, §3.3.1): evaluating the wire form
-//! ([`skillbus_bus::msg::Classifier`]) on a state, and learning one from labelled states —
+//! ([`skillbus_wire::msg::Classifier`]) on a state, and learning one from labelled states —
 //! weighted logistic regression ([`LogisticClassifier`]) or a soft-margin linear SVM solved
 //! with clarabel ([`SvmClassifier`]) — behind [`InitiationClassifier`].
 

@@ -17,7 +17,7 @@ use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
-use skillbus_bus::msg::ClassifierKind;
+use skillbus_wire::msg::ClassifierKind;
 
 use super::data::LabelledSet;
 use super::linear::{LinearClassifier, LinearFit};

@@ -99,7 +99,7 @@ fn true_everywhere_before_data() {
     for c in [&mut l as &mut dyn InitiationClassifier, &mut s] {
         assert!(c.predict(&[0.3, 0.9]).unwrap());
         assert!(c.predict(&[-5.0, 7.0]).unwrap());
-        assert_eq!(c.to_msg().kind, skillbus_bus::msg::ClassifierKind::Always);
+        assert_eq!(c.to_msg().kind, skillbus_wire::msg::ClassifierKind::Always);
         assert!(c.weights().is_empty());
         assert!(matches!(
             c.predict(&[0.3]),

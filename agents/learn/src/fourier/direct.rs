@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use skillbus_bus::msg::FourierKind;
+use skillbus_wire::msg::FourierKind;
 
 use super::FourierBasis;
 use crate::scale::unit;

@@ -21,7 +21,7 @@
 mod direct;
 mod fast;
 
-use skillbus_bus::msg::{FourierKind, FourierSpec};
+use skillbus_wire::msg::{FourierKind, FourierSpec};
 
 use crate::basis::Basis;
 use crate::error::LearnError;

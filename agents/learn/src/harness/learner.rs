@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use skillbus_bus::msg::EpisodeStat;
+use skillbus_wire::msg::EpisodeStat;
 
 /// Any error a learner run can fail with (`anyhow::Error` and every `std::error::Error + Send +
 /// Sync` convert into it).

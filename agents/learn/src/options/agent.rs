@@ -20,7 +20,7 @@
 //! kept for the caller. Reaching a terminal (goal) state counts as success for every option:
 //! the task's end subsumes every subgoal on the way to it.
 
-use skillbus_bus::msg::Action;
+use skillbus_wire::msg::Action;
 
 use crate::agent::Agent;
 use crate::error::LearnError;

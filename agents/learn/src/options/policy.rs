@@ -4,7 +4,7 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::LinearPolicy;
+use skillbus_wire::msg::LinearPolicy;
 
 use crate::abstraction::AbstractionMap;
 use crate::basis::Basis;
@@ -250,7 +250,7 @@ impl OptionPolicy {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use skillbus_bus::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
+    use skillbus_wire::msg::{Abstraction, FourierKind, FourierSpec, StateFeature};
 
     fn policy() -> OptionPolicy {
         let abs = Abstraction {

@@ -4,7 +4,7 @@
 
 use std::fmt;
 
-use skillbus_bus::msg::Classifier;
+use skillbus_wire::msg::Classifier;
 
 use crate::classifier::accepts;
 use crate::error::LearnError;
@@ -57,7 +57,7 @@ impl<F: Fn(&[f64], bool) -> bool + Send> Termination for FnTermination<F> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use skillbus_bus::msg::ClassifierKind;
+    use skillbus_wire::msg::ClassifierKind;
 
     #[test]
     fn conditions() {

@@ -12,8 +12,8 @@ use skillbus_bus::msg::{
 use skillbus_bus::{Bus, Name};
 
 use super::sessions::Sessions;
-use crate::wire::{reply_of, selector_of, shape_of};
-use crate::{SelectError, Selector};
+use skillbus_abstraction::wire::{reply_of, selector_of, shape_of};
+use skillbus_abstraction::{SelectError, Selector};
 
 /// Longest session id accepted.
 pub const MAX_SESSION_ID: usize = 200;

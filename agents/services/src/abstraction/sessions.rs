@@ -7,7 +7,7 @@ use std::time::{Duration, Instant};
 
 use skillbus_bus::msg::SelectionSetup;
 
-use crate::Selector;
+use skillbus_abstraction::Selector;
 
 /// One open session.
 #[derive(Debug)]
@@ -134,7 +134,8 @@ mod tests {
                 kind: FourierKind::Full,
             },
         }];
-        let sel = Selector::new(&lib, 1, 1, crate::SelectorConfig::default()).unwrap();
+        let sel =
+            Selector::new(&lib, 1, 1, skillbus_abstraction::SelectorConfig::default()).unwrap();
         let setup = SelectionSetup {
             library: LibrarySource::Inline(lib),
             state_dim: None,

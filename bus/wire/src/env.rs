@@ -1,15 +1,5 @@
-//! One `Env` trait, two transports: simulators implement it in process, [`RemoteEnv`] implements
-//! it over the bus, and [`serve_env`] exposes any `Env` on the bus.
-
-#[cfg(feature = "transport")]
-mod remote;
-#[cfg(feature = "transport")]
-mod serve;
-
-#[cfg(feature = "transport")]
-pub use remote::RemoteEnv;
-#[cfg(feature = "transport")]
-pub use serve::{ServedEnv, serve_env};
+//! The `Env` trait: simulators implement it in process, and the transport crate
+//! (`skillbus-bus`) implements it over the bus (`RemoteEnv`) and serves any `Env` on it.
 
 use crate::msg::{Action, EnvSpec, Observation, Transition};
 
@@ -25,9 +15,9 @@ pub enum EnvError {
     EpisodeOver { episode: u64, t: u64 },
     #[error("out of sync with the simulator: {0}")]
     OutOfSync(String),
-    #[cfg(feature = "transport")]
+    /// The transport failed (a remote environment: timeout, no responder, bad reply).
     #[error(transparent)]
-    Bus(#[from] crate::BusError),
+    Transport(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// A reinforcement-learning environment: a spec, a seeded reset, and a step.

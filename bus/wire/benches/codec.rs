@@ -4,7 +4,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use serde::{Serialize, de::DeserializeOwned};
-use skillbus_bus::msg::*;
+use skillbus_wire::msg::*;
 use std::hint::black_box;
 
 fn transition() -> Transition {

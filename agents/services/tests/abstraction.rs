@@ -7,9 +7,6 @@ use std::time::{Duration, Instant};
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use skillbus_abstraction::service::{
-    ClientError, RemoteSession, SelectionService, ServiceConfig, request, select_once,
-};
 use skillbus_abstraction::wire::{as_sent, config_of, selection_of};
 use skillbus_abstraction::{LocalSession, SelectionSession, Selector};
 use skillbus_bus::endpoints::encoding_of;
@@ -19,6 +16,9 @@ use skillbus_bus::msg::{
     StateFeature, Trajectory,
 };
 use skillbus_bus::{Bus, Name};
+use skillbus_services::abstraction::{
+    ClientError, RemoteSession, SelectionService, ServiceConfig, request, select_once,
+};
 use skillbus_sim::playroom::{
     OptionTarget, Playroom, PlayroomOptions, SamplePolicy, abstraction_library, option_trajectory,
 };

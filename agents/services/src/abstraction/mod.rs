@@ -1,6 +1,5 @@
 //! Abstraction selection on the bus (`skillbus serve abstraction`): the service answering
-//! `abstraction/select`, and its clients. The only module of this crate that touches the bus
-//! transport; built with the `service` feature.
+//! `abstraction/select`, and its clients.
 
 mod client;
 mod handler;

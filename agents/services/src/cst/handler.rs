@@ -10,8 +10,8 @@ use skillbus_bus::msg::{
     Abstraction, EnvSpec, ModelLibrary, SegmentParams, SegmentReply, SegmentRequest, Trajectory,
 };
 
-use crate::pipeline::{EnvShape, TreeBuilder, prepare};
-use crate::skills::SkillsConfig;
+use skillbus_cst::pipeline::{EnvShape, TreeBuilder, prepare};
+use skillbus_cst::skills::SkillsConfig;
 
 /// Milliseconds since the Unix epoch (0 if the clock is before it).
 pub fn unix_ms() -> u64 {

@@ -1,8 +1,6 @@
 //! CST on the bus (`skillbus serve cst`): the service answering `cst/segment` with a skill
 //! tree, its streaming mode (segment every trajectory published under `trajectories/**`, merge
 //! it into one tree per environment, publish the tree's skills on `skills/{id}`), and a client.
-//! The only module of this crate that touches the bus transport; built with the `service`
-//! feature.
 
 mod handler;
 mod server;

@@ -8,9 +8,9 @@ use std::time::Duration;
 use skillbus_bus::msg::{SelectionReply, SelectionRequest, SelectionSetup, Trajectory};
 use skillbus_bus::{Bus, BusError};
 
-use crate::Selection;
-use crate::session::{SelectionSession, SessionError};
-use crate::wire::selection_of;
+use skillbus_abstraction::Selection;
+use skillbus_abstraction::session::{SelectionSession, SessionError};
+use skillbus_abstraction::wire::selection_of;
 
 /// Why a selection request failed.
 #[derive(Debug, thiserror::Error)]

@@ -15,8 +15,8 @@ use skillbus_bus::msg::{
     Trajectory,
 };
 use skillbus_bus::{Bus, Name};
-use skillbus_cst::service::{CstService, ServiceConfig, StreamConfig, Streamer, segment};
 use skillbus_cst::synthetic::{Skill, abstractions, located_demonstration};
+use skillbus_services::cst::{CstService, ServiceConfig, StreamConfig, Streamer, segment};
 
 const WAIT: Duration = Duration::from_secs(60);
 const VARS: usize = 4;

@@ -36,3 +36,10 @@ pub enum BusError {
     #[error("cannot start the worker thread {name}: {reason}")]
     Thread { name: String, reason: String },
 }
+
+/// A remote environment's transport failure, as the wire `EnvError` carries it.
+impl From<BusError> for skillbus_wire::EnvError {
+    fn from(e: BusError) -> Self {
+        skillbus_wire::EnvError::Transport(Box::new(e))
+    }
+}

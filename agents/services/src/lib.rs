@@ -1,0 +1,6 @@
+//! skillbus-services: the bus processes over the algorithm crates — abstraction selection
+//! (`skillbus serve abstraction`, [`abstraction`]) and CST (`skillbus serve cst`, [`cst`]) — and
+//! their clients. The algorithm crates stay free of the transport; this crate is their I/O.
+
+pub mod abstraction;
+pub mod cst;
