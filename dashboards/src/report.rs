@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use skillbus_learn::harness::{HarnessError, is_summary_csv, read_summary};
+use skillbus_experiments::{HarnessError, is_summary_csv, read_summary};
 
 use crate::figures::{self, CURVES_SIZE, FigureError, LearningCurves};
 

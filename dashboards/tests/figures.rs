@@ -8,7 +8,7 @@ use skillbus_dashboards::figures::{
     self, CURVES_SIZE, FigureError, Grid, Heatmap, LearningCurves, TrajectoryFigure, band_color,
     series_color, viridis,
 };
-use skillbus_learn::harness::SummaryRow;
+use skillbus_stats::SummaryRow;
 use skillbus_wire::msg::{Geometry, Polygon};
 use support::{count_near, opaque, over_white, read_png, read_svg};
 

@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use skillbus_dashboards::report::{self, ReportError};
-use skillbus_learn::harness::{
+use skillbus_experiments::{
     Condition, EpisodeRecord, HarnessConfig, Progress, RunContext, run_experiment,
 };
 

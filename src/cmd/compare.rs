@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use skillbus_learn::harness::{WindowTest, compare_windows, read_condition};
+use skillbus_experiments::{WindowTest, compare_windows, read_condition};
 
 #[derive(Debug, Args)]
 pub struct CompareArgs {
@@ -28,7 +28,7 @@ pub struct CompareArgs {
 pub fn run(a: CompareArgs) -> Result<()> {
     let x = read_condition(&a.a)?;
     let y = read_condition(&a.b)?;
-    let episodes = |c: &skillbus_learn::harness::ConditionResult| {
+    let episodes = |c: &skillbus_experiments::ConditionResult| {
         c.runs.iter().map(|r| r.episodes.len()).max().unwrap_or(0)
     };
     let last = episodes(&x).min(episodes(&y));

@@ -4,7 +4,7 @@
 //! fraction of correct selections (with a Wilson 95 % interval) and the mean posterior of the
 //! correct abstraction ("mean selection confidence for the correct abstraction", Fig. 4.7).
 
-use skillbus_learn::harness::summarize;
+use skillbus_stats::summarize;
 use skillbus_wire::msg::Trajectory;
 
 use crate::error::SelectError;

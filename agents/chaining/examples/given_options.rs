@@ -14,7 +14,7 @@ mod common;
 
 use common::{arg, chaining_run, table};
 use skillbus_chaining::{ChainingAgent, SkillTree, Stage, TracePoint};
-use skillbus_learn::harness::splitmix64_mix;
+use skillbus_learn::run::splitmix64_mix;
 use skillbus_wire::Env;
 
 fn stage(s: &Stage) -> String {

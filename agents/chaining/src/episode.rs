@@ -2,7 +2,7 @@
 //! a `RemoteEnv` on another host, with the same code — optionally recording the path and the
 //! option that chose each step (for figures such as the seed's Fig. 3.5).
 
-use skillbus_learn::harness::EpisodeRecord;
+use skillbus_learn::run::EpisodeRecord;
 use skillbus_wire::Env;
 use skillbus_wire::msg::Action;
 

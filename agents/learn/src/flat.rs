@@ -11,7 +11,7 @@ use skillbus_wire::{Env, EnvError};
 use crate::agent::Agent;
 use crate::error::LearnError;
 use crate::fourier::FourierBasis;
-use crate::harness::EpisodeRecord;
+use crate::run::EpisodeRecord;
 use crate::td::{TdConfig, TraceKind};
 
 /// Parameters of the flat learner.

@@ -1,5 +1,5 @@
 //! skillbus-learn: the linear-function-approximation machinery every learner uses (seed §2.1,
-//! §2.1.3, §3.3.1). No bus transport, and no I/O outside the experiment harness.
+//! §2.1.3, §3.3.1). No bus transport and no I/O.
 //!
 //! * [`fourier`]: the Fourier basis (eq. 2.3), full and independent, fast evaluation by angle
 //!   addition, per-feature step sizes α/‖c‖; [`basis`]: the [`Basis`] trait and a one-hot basis.
@@ -15,7 +15,8 @@
 //!   logistic regression or a clarabel soft-margin SVM over polynomial features ([`poly`]).
 //! * [`kernels`]: the dense dot/axpy kernels of the hot path; [`scale`]: bounds → `[0, 1]`.
 //! * [`flat`]: the flat Sarsa learner on any `Env` (the seed's baseline).
-//! * [`harness`]: the experiment harness (runs, CSVs, summaries); the only module doing I/O.
+//! * [`run`]: what an experiment run gives a learner and what it reports per episode (the
+//!   [`run::Learner`] interface; the harness that runs them is `skillbus-experiments`).
 
 pub mod abstraction;
 pub mod agent;
@@ -25,12 +26,12 @@ pub mod encoder;
 pub mod error;
 pub mod flat;
 pub mod fourier;
-pub mod harness;
 pub mod kernels;
 pub mod lstd;
 pub mod options;
 pub mod poly;
 pub mod qfunction;
+pub mod run;
 pub mod scale;
 pub mod td;
 

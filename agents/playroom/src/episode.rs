@@ -1,7 +1,7 @@
 //! One episode of the Playroom agent on any [`Env`]: the in-process simulator or a
 //! `RemoteEnv` on another host, with the same code.
 
-use skillbus_learn::harness::EpisodeRecord;
+use skillbus_learn::run::EpisodeRecord;
 use skillbus_wire::Env;
 use skillbus_wire::msg::Action;
 

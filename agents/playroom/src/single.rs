@@ -10,7 +10,7 @@
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::{Selection, Selector};
-use skillbus_learn::harness::EpisodeRecord;
+use skillbus_learn::run::EpisodeRecord;
 use skillbus_sim::playroom::features::{
     abstraction_library, differences_abstraction, pair_abstraction,
 };

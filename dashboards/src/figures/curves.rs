@@ -3,7 +3,7 @@
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use skillbus_learn::harness::SummaryRow;
+use skillbus_stats::SummaryRow;
 
 use super::error::{FigureError, draw_err};
 use super::font::FONT_FAMILY;

@@ -12,7 +12,7 @@
 //!
 //! ```no_run
 //! use skillbus_dashboards::figures::{self, LearningCurves};
-//! use skillbus_learn::harness::read_summary;
+//! use skillbus_experiments::read_summary;
 //!
 //! let rows = read_summary("results/pinball/summary.csv")?;
 //! let fig = LearningCurves::from_summary(&rows).title("Pinball");

@@ -24,7 +24,7 @@ use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::accuracy::{AccuracyRow, CurvePoint, score, summarize_curves};
 use skillbus_abstraction::{DEFAULT_ETA, DEFAULT_GAMMA, SampleCount, Selector, SelectorConfig};
 use skillbus_bus::msg::Abstraction;
-use skillbus_learn::harness::{Condition, EpisodeRecord, HarnessConfig, Progress, RunContext};
+use skillbus_experiments::{Condition, EpisodeRecord, HarnessConfig, Progress, RunContext};
 use skillbus_sim::playroom::{
     NUM_ACTIONS, OptionTarget, STATE_DIM, SamplePolicy, abstraction_library, option_trajectory,
 };
@@ -350,7 +350,7 @@ fn run_selection(
             Progress::Auto
         });
     let started = Instant::now();
-    skillbus_learn::harness::run_experiment(&conditions, &cfg)?;
+    skillbus_experiments::run_experiment(&conditions, &cfg)?;
     let elapsed = started.elapsed().as_secs_f64();
     drop(conditions);
     let mut curves = curves

@@ -18,11 +18,11 @@ use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError, LearnedOptions};
-use skillbus_learn::FlatLearner;
-use skillbus_learn::harness::{
+use skillbus_experiments::{
     Condition, EpisodeRecord, ExperimentResult, RunContext, compare_windows, run_experiment,
     splitmix64_mix,
 };
+use skillbus_learn::FlatLearner;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 use super::super::chaining_args::{ChainingArgs, with_file};

@@ -16,7 +16,7 @@ use skillbus_bus::Env;
 use skillbus_bus::msg::{ActionSpace, Trajectory};
 use skillbus_chaining::ChainingAgent;
 use skillbus_cst::{CstOptionsConfig, Demonstration, chaining_options};
-use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, splitmix64_mix};
+use skillbus_experiments::{Condition, EpisodeRecord, RunContext, splitmix64_mix};
 
 use super::super::chaining_args::ChainingArgs;
 use super::chaining::{ChainingRuns, GivenOptions, Which, table_env, write_tests};

@@ -5,8 +5,8 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
+use skillbus_experiments::{Condition, EpisodeRecord, RunContext, run_experiment};
 use skillbus_learn::FlatLearner;
-use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, run_experiment};
 use skillbus_sim::pinball::{Pinball, PinballOptions};
 
 use super::super::agent::FlatLearnerArgs;

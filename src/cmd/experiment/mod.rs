@@ -21,7 +21,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_learn::harness::{ConditionResult, ExperimentResult, HarnessConfig, Progress};
+use skillbus_experiments::{ConditionResult, ExperimentResult, HarnessConfig, Progress};
 use skillbus_sim::pinball::{PinballConfig, Rules};
 
 use super::sim::RulesArg;

@@ -15,7 +15,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use skillbus_bus::Env;
-use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, run_experiment};
+use skillbus_experiments::{Condition, EpisodeRecord, RunContext, run_experiment};
 use skillbus_playroom::{OptionKind, PlayroomAgent, PlayroomError, Switch, local_sessions};
 use skillbus_sim::playroom::{Playroom, PlayroomOptions};
 

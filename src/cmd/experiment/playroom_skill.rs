@@ -7,7 +7,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
-use skillbus_learn::harness::{Condition, EpisodeRecord, RunContext, run_experiment};
+use skillbus_experiments::{Condition, EpisodeRecord, RunContext, run_experiment};
 use skillbus_playroom::{PlayroomConfig, PlayroomError, SkillLearner, SkillStart};
 use skillbus_sim::playroom::{OptionTarget, SamplePolicy};
 

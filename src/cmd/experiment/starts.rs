@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use skillbus_learn::harness::{ExperimentResult, StartReport};
+use skillbus_experiments::{ExperimentResult, StartReport};
 
 use super::super::compare::write_file;
 
@@ -53,7 +53,7 @@ fn line(name: &str, base: &str, lo: usize, hi: usize, cap: u64, s: &StartReport)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use skillbus_learn::harness::{ConditionResult, EpisodeRecord, RunResult};
+    use skillbus_experiments::{ConditionResult, EpisodeRecord, RunResult};
 
     fn condition(name: &str, firsts: &[(f64, u64)], last: f64) -> ConditionResult {
         ConditionResult {

@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use skillbus_dashboards::figures::{CURVES_SIZE, LearningCurves, save_png_and_svg};
-use skillbus_learn::harness::{
+use skillbus_experiments::{
     ConditionResult, ExperimentResult, SummaryRow, summarize, welch, write_summary,
 };
 

@@ -3,7 +3,7 @@
 //! the TOML file `CHAINING_CONFIG`, with a given b_max).
 
 use skillbus_chaining::ChainingConfig;
-use skillbus_learn::harness::run_seed;
+use skillbus_learn::run::run_seed;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 /// Positional argument `i`, or `default`.

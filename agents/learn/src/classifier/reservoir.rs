@@ -8,7 +8,7 @@
 //! The random draws come from a SplitMix64 stream with a fixed start, so the sample depends
 //! only on the examples offered (runs stay reproducible, in process or over the bus).
 
-use crate::harness::splitmix64_mix;
+use crate::run::splitmix64_mix;
 
 /// Fixed start of the draw stream.
 const STREAM: u64 = 0x7265_7365_7276_6f69;

@@ -4,8 +4,8 @@
 //! that run to the step cap pull it far below the typical run, so the median, the count above
 //! the level and the count at the cap come with it.
 
-use super::run::ConditionResult;
-use super::summary::{median, summarize};
+use crate::run::ConditionResult;
+use skillbus_stats::{median, summarize};
 
 /// The first episodes of one condition's runs.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,8 +45,9 @@ impl ConditionResult {
 
 #[cfg(test)]
 mod tests {
-    use super::super::{EpisodeRecord, RunResult};
     use super::*;
+    use crate::RunResult;
+    use skillbus_learn::run::EpisodeRecord;
 
     fn run(run: usize, first: (f64, u64)) -> RunResult {
         RunResult {

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use super::learner::BoxError;
+use skillbus_learn::run::BoxError;
 
 /// What went wrong while configuring, running, writing or reading an experiment.
 #[derive(Debug, thiserror::Error)]

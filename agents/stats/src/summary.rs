@@ -1,7 +1,7 @@
 //! Per-episode summary statistics across runs: mean, sample standard deviation and the
 //! half-width of the 95 % confidence interval of the mean (Student t).
 
-use super::tdist::t_quantile;
+use crate::tdist::t_quantile;
 
 /// Summary of one sample (one condition, one episode, across runs).
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -4,9 +4,9 @@ use std::fs::File;
 use std::path::Path;
 use std::str::FromStr;
 
-use super::error::HarnessError;
-use super::format::{EPISODE_COLUMNS, EpisodeRow, SUMMARY_COLUMNS, decode_options};
-use super::summary::SummaryRow;
+use crate::error::HarnessError;
+use crate::format::{EPISODE_COLUMNS, EpisodeRow, SUMMARY_COLUMNS, decode_options};
+use skillbus_stats::SummaryRow;
 
 /// An open CSV with the positions of the columns it needs.
 struct Table<'p> {
@@ -160,9 +160,9 @@ pub fn is_summary_csv(path: impl AsRef<Path>) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::harness::format::SUMMARY_FILE;
-    use crate::harness::run_experiment;
-    use crate::harness::{Condition, EpisodeRecord, HarnessConfig, Progress, RunContext};
+    use crate::format::SUMMARY_FILE;
+    use crate::run_experiment;
+    use crate::{Condition, EpisodeRecord, HarnessConfig, Progress, RunContext};
 
     fn learner(ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)) -> Result<(), std::io::Error> {
         for e in 0..ctx.episodes {
@@ -259,7 +259,7 @@ mod tests {
             .write_csv(dir.path())
             .unwrap();
         let episodes = std::fs::read_to_string(&w.episodes[0]).unwrap();
-        let seed = crate::harness::run_seed(0, 0);
+        let seed = crate::run_seed(0, 0);
         let ret = (seed % 977) as f64 * 0.1;
         assert_eq!(
             episodes,

@@ -10,14 +10,14 @@ use std::collections::BTreeMap;
 use std::ops::Range;
 use std::path::Path;
 
-use super::error::HarnessError;
-use super::learner::EpisodeRecord;
-use super::paired::{PairedTest, paired};
-use super::read::read_episodes;
-use super::run::{ConditionResult, RunResult};
-use super::spread::smaller_spread;
-use super::summary::Stats;
-use super::welch::{WelchTest, welch};
+use crate::error::HarnessError;
+use crate::read::read_episodes;
+use crate::run::{ConditionResult, RunResult};
+use skillbus_learn::run::EpisodeRecord;
+use skillbus_stats::Stats;
+use skillbus_stats::smaller_spread;
+use skillbus_stats::{PairedTest, paired};
+use skillbus_stats::{WelchTest, welch};
 
 /// One window's comparison of condition `a` against condition `b`.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,13 +7,13 @@ use std::path::{Path, PathBuf};
 use indicatif::ProgressBar;
 use rayon::prelude::*;
 
-use super::error::HarnessError;
-use super::format::{self, EpisodeRow};
-use super::learner::{Condition, EpisodeRecord, RunContext};
-use super::progress::{self, Progress};
-use super::seed::run_seed;
-use super::summary::{Stats, SummaryRow, summarize};
-use super::write::{write_episodes, write_summary};
+use crate::error::HarnessError;
+use crate::format::{self, EpisodeRow};
+use crate::progress::{self, Progress};
+use crate::write::{write_episodes, write_summary};
+use skillbus_learn::run::run_seed;
+use skillbus_learn::run::{Condition, EpisodeRecord, RunContext};
+use skillbus_stats::{Stats, SummaryRow, summarize};
 
 /// How many runs and episodes, which seeds, and how to show progress.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -217,14 +217,14 @@ fn validate(conditions: &[Condition<'_>], cfg: &HarnessConfig) -> Result<(), Har
         return Err(HarnessError::NoConditions);
     }
     for (i, c) in conditions.iter().enumerate() {
-        if !format::valid_condition_name(&c.name) {
+        if !format::valid_condition_name(c.name()) {
             return Err(HarnessError::BadConditionName {
-                name: c.name.clone(),
+                name: c.name().to_owned(),
             });
         }
-        if conditions[..i].iter().any(|d| d.name == c.name) {
+        if conditions[..i].iter().any(|d| d.name() == c.name()) {
             return Err(HarnessError::DuplicateCondition {
-                name: c.name.clone(),
+                name: c.name().to_owned(),
             });
         }
     }
@@ -264,17 +264,17 @@ fn run_one(
         bar.inc(1);
     };
     condition
-        .learner
+        .learner()
         .run(ctx, &mut on_episode)
         .map_err(|source| HarnessError::Run {
-            condition: condition.name.clone(),
+            condition: condition.name().to_owned(),
             run,
             seed,
             source,
         })?;
     if episodes.len() != cfg.episodes {
         return Err(HarnessError::EpisodeCount {
-            condition: condition.name.clone(),
+            condition: condition.name().to_owned(),
             run,
             seed,
             expected: cfg.episodes,
@@ -312,7 +312,7 @@ pub fn run_experiment(
         .collect();
     let label = conditions
         .iter()
-        .map(|c| c.name.as_str())
+        .map(|c| c.name())
         .collect::<Vec<_>>()
         .join(",");
     let bar = progress::bar((jobs.len() * cfg.episodes) as u64, cfg.progress, &label);
@@ -343,7 +343,7 @@ pub fn run_experiment(
     let conditions = conditions
         .iter()
         .map(|c| ConditionResult {
-            name: c.name.clone(),
+            name: c.name().to_owned(),
             runs: results.by_ref().take(runs.len()).collect(),
         })
         .collect();
@@ -359,7 +359,7 @@ mod tests {
     use std::sync::atomic::{AtomicUsize, Ordering};
 
     use super::*;
-    use crate::harness::BoxError;
+    use crate::BoxError;
 
     /// A fake learner whose returns are a pure function of (seed, episode).
     fn fake(ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)) -> Result<(), BoxError> {
@@ -545,7 +545,7 @@ mod tests {
         ret: f64,
     }
 
-    impl crate::harness::Learner for Counting {
+    impl crate::Learner for Counting {
         fn run(
             &self,
             ctx: RunContext,

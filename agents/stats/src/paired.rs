@@ -3,8 +3,8 @@
 //! whether the mean difference is above 0; Wilcoxon's signed-rank test asks whether the
 //! differences lean positive, which a few large ones cannot decide alone.
 
-use super::summary::summarize;
-use super::tdist::t_cdf;
+use crate::summary::summarize;
+use crate::tdist::t_cdf;
 
 /// The result of testing "mean of `a − b` > 0" over paired samples.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -2,9 +2,9 @@
 
 use std::path::Path;
 
-use super::error::HarnessError;
-use super::format::{EPISODE_COLUMNS, EpisodeRow, SUMMARY_COLUMNS, encode_options};
-use super::summary::SummaryRow;
+use crate::error::HarnessError;
+use crate::format::{EPISODE_COLUMNS, EpisodeRow, SUMMARY_COLUMNS, encode_options};
+use skillbus_stats::SummaryRow;
 
 fn csv_err(path: &Path) -> impl FnOnce(csv::Error) -> HarnessError + '_ {
     move |source| HarnessError::Csv {

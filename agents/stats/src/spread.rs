@@ -3,8 +3,8 @@
 //! when its runs lie closer to their median. Less swayed by a few far-out runs (episodes capped
 //! at the step limit) than a test of variances.
 
-use super::summary::median;
-use super::welch::{WelchTest, welch};
+use crate::summary::median;
+use crate::welch::{WelchTest, welch};
 
 /// Tests "`a` has the smaller spread": Welch's test of `b`'s absolute deviations from its
 /// median against `a`'s, so `p_greater` is the one-sided p-value for spread(b) > spread(a).

@@ -119,13 +119,13 @@ where
 
 /// One experimental condition: a name (used for its CSV file and in figures) and its learner.
 pub struct Condition<'a> {
-    pub(super) name: String,
-    pub(super) learner: Box<dyn Learner + 'a>,
+    name: String,
+    learner: Box<dyn Learner + 'a>,
 }
 
 impl<'a> Condition<'a> {
     /// A condition running `learner`. The name is checked by
-    /// [`run_experiment`](super::run_experiment): 1-64 characters from `[A-Za-z0-9_.-]`, not
+    /// `skillbus_experiments::run_experiment`: 1-64 characters from `[A-Za-z0-9_.-]`, not
     /// starting with `.`, and not `summary`.
     pub fn new(name: impl Into<String>, learner: impl Learner + 'a) -> Self {
         Self {
@@ -147,6 +147,12 @@ impl<'a> Condition<'a> {
     #[must_use]
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// The condition's learner.
+    #[must_use]
+    pub fn learner(&self) -> &(dyn Learner + 'a) {
+        self.learner.as_ref()
     }
 }
 

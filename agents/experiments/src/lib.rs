@@ -1,5 +1,5 @@
-//! Experiment harness: N independent runs × E episodes of one or more learners ("conditions"),
-//! in parallel, with reproducible seeds, a progress bar, per-episode CSVs and a summary CSV with
+//! skillbus-experiments: the experiment harness — N independent runs × E episodes of one or
+//! more learners ("conditions") in parallel, with reproducible seeds, a progress bar, per-episode CSVs and a summary CSV with
 //! 95 % confidence intervals.
 //!
 //! The harness knows nothing about environments: a learner is anything implementing [`Learner`]
@@ -7,7 +7,7 @@
 //! episode count), runs its episodes and reports each one through a callback.
 //!
 //! ```no_run
-//! use skillbus_learn::harness::{self, Condition, EpisodeRecord, HarnessConfig, RunContext};
+//! use skillbus_experiments::{Condition, EpisodeRecord, HarnessConfig, RunContext};
 //!
 //! let flat = Condition::from_fn("flat", |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
 //!     for e in 0..ctx.episodes {
@@ -16,49 +16,42 @@
 //!     Ok::<(), std::io::Error>(())
 //! });
 //! let cfg = HarnessConfig::new(10, 100).base_seed(7);
-//! let result = harness::run_experiment(&[flat], &cfg)?;
+//! let result = skillbus_experiments::run_experiment(&[flat], &cfg)?;
 //! let written = result.write_csv("results/pinball")?;
 //! println!("{}", written.summary.display());
-//! # Ok::<(), harness::HarnessError>(())
+//! # Ok::<(), skillbus_experiments::HarnessError>(())
 //! ```
 //!
 //! Files written by [`ExperimentResult::write_csv`] (formats in [`format`](mod@format)):
 //! `DIR/<condition>.csv` (one row per run and episode) and `DIR/summary.csv` (one row per
 //! condition and episode). [`read_summary`] and [`read_episodes`] read them back.
 //!
-//! Unlike the algorithm modules of this crate, the harness does file I/O and draws a progress
-//! bar: that is its job. It never touches the bus.
+//! The harness does file I/O and draws a progress bar: that is its job. It never touches the bus.
 
 mod compare;
 mod error;
 pub mod format;
-mod learner;
-mod paired;
 mod progress;
 mod read;
 mod run;
-mod seed;
-mod spread;
 mod start;
-mod summary;
-mod tdist;
-mod welch;
 mod write;
 
 pub use compare::{WindowTest, compare_windows, read_condition};
 pub use error::HarnessError;
 pub use format::EpisodeRow;
-pub use learner::{BoxError, Condition, EpisodeRecord, FnLearner, Learner, RunContext};
-pub use paired::{PairedTest, paired};
 pub use progress::Progress;
 pub use read::{is_summary_csv, read_episodes, read_summary};
 pub use run::{
     ConditionResult, ExperimentResult, HarnessConfig, RunResult, Written, run_experiment,
 };
-pub use seed::{run_seed, splitmix64_mix};
-pub use spread::smaller_spread;
 pub use start::StartReport;
-pub use summary::{Stats, SummaryRow, median, summarize};
-pub use tdist::{t_cdf, t_quantile};
-pub use welch::{WelchTest, welch};
 pub use write::{write_episodes, write_summary};
+// The learner interface and the statistics, so that one import serves an experiment.
+pub use skillbus_learn::run::{
+    BoxError, Condition, EpisodeRecord, FnLearner, Learner, RunContext, run_seed, splitmix64_mix,
+};
+pub use skillbus_stats::{
+    PairedTest, Stats, SummaryRow, WelchTest, median, paired, smaller_spread, summarize, t_cdf,
+    t_quantile, welch,
+};

@@ -1,8 +1,8 @@
 //! Welch's two-sample t-test (unequal variances) for comparing conditions: runs are the
 //! independent samples, e.g. each run's mean return over a window of episodes.
 
-use super::summary::summarize;
-use super::tdist::t_cdf;
+use crate::summary::summarize;
+use crate::tdist::t_cdf;
 
 /// The result of testing "mean of `a` > mean of `b`".
 #[derive(Debug, Clone, Copy, PartialEq)]
