@@ -230,3 +230,56 @@ fn the_checks_can_fail() {
     assert!(!opens_with_doc_line("use std::fmt;\n//! late\n"));
     assert!(opens_with_doc_line("\n//! first\n"));
 }
+
+/// The paths named in backquotes in `text`: a backquoted span without spaces that starts with a
+/// top-level directory of the repository (key expressions such as `sim/{env}/spec` are not
+/// paths: they hold `{`, `*` or `?`).
+fn named_paths(text: &str) -> Vec<String> {
+    const TOP: &[&str] = &[
+        "src/",
+        "bus/",
+        "sim/",
+        "agents/",
+        "dashboards/",
+        "tests/",
+        "examples/",
+        "docs/",
+        "scripts/",
+    ];
+    text.split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|span| !span.contains([' ', '{', '*', '?']))
+        .filter(|span| TOP.iter().any(|t| span.starts_with(t)))
+        .map(|span| span.trim_end_matches(['.', ',', ':']).to_owned())
+        .collect()
+}
+
+#[test]
+fn architecture_names_existing_paths_and_every_crate() {
+    let text = std::fs::read_to_string(Path::new(ROOT).join("ARCHITECTURE.md")).unwrap();
+    let missing: Vec<String> = named_paths(&text)
+        .into_iter()
+        .filter(|p| !Path::new(ROOT).join(p).exists())
+        .collect();
+    assert!(
+        missing.is_empty(),
+        "ARCHITECTURE.md names paths that do not exist: {missing:#?}"
+    );
+    let unnamed: Vec<String> = workspace_packages()
+        .into_iter()
+        .filter(|p| !text.contains(&format!("**{p}**")))
+        .collect();
+    assert!(
+        unnamed.is_empty(),
+        "workspace crates without a paragraph in ARCHITECTURE.md: {unnamed:#?}"
+    );
+}
+
+#[test]
+fn the_architecture_check_can_fail() {
+    let paths =
+        named_paths("`agents/nowhere/src/x.rs`, `cargo tree`, `sim/{env}/spec`, `src/main.rs`");
+    assert_eq!(paths, vec!["agents/nowhere/src/x.rs", "src/main.rs"]);
+    assert!(!Path::new(ROOT).join(&paths[0]).exists());
+}
