@@ -52,6 +52,7 @@ const TRANSPORT_CRATES: &[&str] = &[
     "skillbus-bus",
     "skillbus-services",
     "skillbus-library",
+    "skillbus-test-support",
 ];
 
 /// Directories of the crates in [`TRANSPORT_CRATES`] (and the test and example trees).

@@ -102,10 +102,9 @@ fn replay(path: &str, rules: Rules) -> (f64, usize, usize) {
 }
 
 fn golden(name: &str) -> String {
-    format!(
-        "{}/../tests/fixtures/pinball-golden/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    )
+    skillbus_fixtures::pinball_golden(name)
+        .display()
+        .to_string()
 }
 
 fn check(name: &str, rules: Rules, terminals_expected: usize) {

@@ -6,86 +6,33 @@
 use std::path::Path;
 use std::time::Duration;
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use skillbus_bus::msg::{
-    ActionSpace, EnvSpec, FourierKind, FourierSpec, SegmentParams, SkillDef, Trajectory, VarSpec,
-};
+use skillbus_bus::msg::{EnvSpec, SegmentParams, SkillDef, Trajectory};
 use skillbus_bus::{Bus, Name};
-use skillbus_cst::synthetic::{Skill, abstractions, located_demonstration};
 use skillbus_library::params::Filter;
 use skillbus_library::service::LibraryClient;
 
+use crate::support::fixtures::cst;
 use crate::support::{Hub, WAIT, eventually};
 
-const VARS: usize = 4;
-
 fn params() -> SegmentParams {
-    SegmentParams {
-        segment_order: 2,
-        merge: Some(FourierSpec {
-            order: 5,
-            kind: FourierKind::Full,
-        }),
-        max_particles: 100,
-        kept_particles: 50,
-        noise_variance: 0.09,
-        noise_scale: 0.001,
-        weight_scale: 100.0,
-        gamma: 0.9,
-        seed: 3,
-        ..SegmentParams::default()
-    }
+    cst::params()
 }
 
 fn demos(env: &str) -> Vec<Trajectory> {
-    let mut rng = ChaCha8Rng::seed_from_u64(42);
-    let skills = [
-        Skill::random(&mut rng, 0),
-        Skill::random(&mut rng, 2),
-        Skill::random(&mut rng, 1),
-    ];
-    (0..2)
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(i);
-            let id = format!("d{i}");
-            let mut t = located_demonstration(&mut rng, &skills, VARS, 150, 0.3, 0.9, &id).0;
-            t.env = env.to_owned();
-            t
-        })
-        .collect()
+    cst::demos(&cst::skills(42), 0, env)
 }
 
 /// The library file and the parameters file the processes read.
 fn write_inputs(dir: &Path) -> (String, String) {
     let lib = dir.join("library.json");
-    std::fs::write(
-        &lib,
-        serde_json::to_string(&abstractions(VARS + 1, 5)).unwrap(),
-    )
-    .unwrap();
+    std::fs::write(&lib, serde_json::to_string(&cst::library()).unwrap()).unwrap();
     let params_file = dir.join("params.json");
     std::fs::write(&params_file, serde_json::to_string(&params()).unwrap()).unwrap();
     (lib.display().to_string(), params_file.display().to_string())
 }
 
 fn spec() -> EnvSpec {
-    EnvSpec {
-        kind: "synthetic".into(),
-        variables: (0..=VARS)
-            .map(|i| VarSpec {
-                name: format!("x{i}"),
-                low: 0.0,
-                high: 1.0,
-            })
-            .collect(),
-        actions: ActionSpace::Discrete {
-            names: vec!["a".into(), "b".into(), "c".into()],
-        },
-        abstractions: vec![],
-        geometry: None,
-        max_steps: None,
-    }
+    cst::spec()
 }
 
 fn publish(bus: &Bus, t: &Trajectory) {

@@ -502,8 +502,7 @@ fn playroom_experiments_write_steps_curves_tests_and_switches() {
 fn pinball_cst_segments_and_merges_demonstration_pairs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cst");
-    let demos =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/pinball-demos");
+    let demos = crate::support::fixtures::pinball_demos();
     let args: Vec<String> = [
         "experiment",
         "pinball-cst",
@@ -560,8 +559,7 @@ fn pinball_cst_segments_and_merges_demonstration_pairs() {
 fn pinball_cst_agents_experiment_writes_three_conditions_and_tests() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("cst-agents");
-    let demos =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/pinball-demos");
+    let demos = crate::support::fixtures::pinball_demos();
     let extra = [
         "--config",
         "hard-two",

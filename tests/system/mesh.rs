@@ -10,12 +10,12 @@ use skillbus_bus::env::RemoteEnv;
 use skillbus_bus::msg::Action;
 use skillbus_bus::{Bus, BusConfig, Env, Name};
 
-use crate::support::{Proc, WAIT, free_port, unique_namespace};
+use crate::support::{Proc, WAIT, unique_namespace, well_known_port};
 
 #[test]
 fn processes_mesh_without_flags_and_survive_the_port_holder() {
     let ns = unique_namespace("mesh");
-    let well_known = format!("tcp/127.0.0.1:{}", free_port());
+    let well_known = format!("tcp/127.0.0.1:{}", well_known_port());
     let env = [
         ("SKILLBUS_NAMESPACE", ns.as_str()),
         ("SKILLBUS_WELL_KNOWN", well_known.as_str()),

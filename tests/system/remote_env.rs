@@ -1,16 +1,14 @@
 //! A simulator process and a client process: the transitions over the bus are those of the same
 //! seeds run in process, and a simulator that goes away is a clear error, not a hang.
 
-use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use skillbus_bus::endpoints::Update;
 use skillbus_bus::env::RemoteEnv;
 use skillbus_bus::msg::{Action, Transition};
 use skillbus_bus::{BusError, Env, EnvError, Name};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions};
 
-use crate::support::{Hub, WAIT};
+use crate::support::{Hub, WAIT, collect};
 
 fn in_process(config: &str, seed: u64, max_steps: Option<u64>) -> Pinball {
     Pinball::new(
@@ -26,17 +24,8 @@ fn in_process(config: &str, seed: u64, max_steps: Option<u64>) -> Pinball {
 #[test]
 fn client_process_sees_the_in_process_transitions() {
     let hub = Hub::new("remote-env");
-    let captured: Arc<Mutex<Vec<Transition>>> = Arc::default();
-    let sink = captured.clone();
     let env = Name::new("env", "pinball").unwrap();
-    let _sub = hub
-        .bus
-        .subscribe::<Transition, _>(hub.bus.keys().sim_transitions(&env), move |u| {
-            if let Update::Put { value, .. } = u {
-                sink.lock().unwrap().push(value);
-            }
-        })
-        .unwrap();
+    let captured = collect::<Transition>(&hub.bus, hub.bus.keys().sim_transitions(&env));
     let mut sim = hub.spawn(
         "sim",
         &[
@@ -63,9 +52,8 @@ fn client_process_sees_the_in_process_transitions() {
     assert!(status.success(), "agent failed:\n{}", agent.seen.join("\n"));
     // Three episodes, each ending at the goal or at the agent's 300-step cap.
     let episode_ends = |ts: &[Transition]| ts.iter().filter(|t| t.done() || t.t == 299).count();
-    let transitions = crate::support::eventually("three episodes of transitions", WAIT, || {
-        let got = captured.lock().unwrap();
-        (episode_ends(&got) == 3).then(|| got.clone())
+    let transitions = captured.wait_until("three episodes of transitions", WAIT, |got| {
+        episode_ends(got) == 3
     });
     let mut episodes: Vec<Vec<Transition>> = Vec::new();
     for t in transitions.iter().cloned() {

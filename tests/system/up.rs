@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::support::{Proc, WAIT, free_port, unique_namespace};
+use crate::support::{Proc, WAIT, unique_namespace, well_known_port};
 
 fn write_manifest(dir: &tempfile::TempDir, ns: &str, body: &str) -> String {
     let path = dir.path().join("manifest.toml");
@@ -34,7 +34,7 @@ kind = "job"
 run = ["agent", "random", "--env", "pinball", "--episodes", "2", "--max-steps", "100"]
 "#,
     );
-    let mut up = up(&manifest, &format!("tcp/127.0.0.1:{}", free_port()));
+    let mut up = up(&manifest, &format!("tcp/127.0.0.1:{}", well_known_port()));
     let status = up.wait_exit(Duration::from_secs(60));
     let out = up.seen.join("\n");
     assert!(status.success(), "{out}");
@@ -63,7 +63,7 @@ max_restarts = 2
 run = ["agent", "random", "--env", "nowhere", "--wait", "0.1"]
 "#,
     );
-    let mut up = up(&manifest, &format!("tcp/127.0.0.1:{}", free_port()));
+    let mut up = up(&manifest, &format!("tcp/127.0.0.1:{}", well_known_port()));
     let status = up.wait_exit(Duration::from_secs(60));
     let out = up.seen.join("\n");
     assert!(!status.success(), "{out}");
@@ -99,7 +99,7 @@ name = "second"
 run = ["sim", "pinball", "--name", "two"]
 "#,
     );
-    let mut up = up(&manifest, &format!("tcp/127.0.0.1:{}", free_port()));
+    let mut up = up(&manifest, &format!("tcp/127.0.0.1:{}", well_known_port()));
     up.wait_for_line("second | ", WAIT);
     up.wait_for_line("serving Pinball", WAIT);
     up.term();

@@ -10,8 +10,15 @@ use skillbus_cst::{
     ActionShape, CstOptionsConfig, CstSetup, Demonstration, EnvShape, TreeBuilder, chaining_options,
 };
 
-mod support;
-use support::{VARS, demos, params, skills};
+use skillbus_fixtures::cst::{VARS, params, skills};
+
+/// The fixture's two demonstrations through `skills`, drawn from seeds 10·`seed` and 10·`seed` + 1.
+fn demos(
+    skills: &[skillbus_cst::synthetic::Skill],
+    seed: u64,
+) -> Vec<skillbus_wire::msg::Trajectory> {
+    skillbus_fixtures::cst::demos(skills, seed * 10, "synthetic")
+}
 
 fn tree(seed: u64) -> (TreeBuilder, EnvShape) {
     let trajectories = demos(&skills(100 + seed), seed);

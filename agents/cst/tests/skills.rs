@@ -11,8 +11,15 @@ use skillbus_learn::FourierBasis;
 use skillbus_learn::classifier::accepts;
 use skillbus_wire::msg::{Action, SkillDef, Termination, Trajectory};
 
-mod support;
-use support::{VARS, demos, params, skills};
+use skillbus_fixtures::cst::{VARS, params, skills};
+
+/// The fixture's two demonstrations through `skills`, drawn from seeds 10·`seed` and 10·`seed` + 1.
+fn demos(
+    skills: &[skillbus_cst::synthetic::Skill],
+    seed: u64,
+) -> Vec<skillbus_wire::msg::Trajectory> {
+    skillbus_fixtures::cst::demos(skills, seed * 10, "synthetic")
+}
 
 fn build(trajectories: &[Trajectory]) -> (TreeBuilder, SkillsConfig) {
     let shape = EnvShape::infer(trajectories).unwrap();

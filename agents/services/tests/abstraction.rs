@@ -27,8 +27,7 @@ const WAIT: Duration = Duration::from_secs(20);
 
 /// A server and a client session on a namespace of their own.
 fn pair(test: &str) -> (Bus, Bus) {
-    let ns = Name::new("namespace", format!("select-{test}-{}", std::process::id())).unwrap();
-    Bus::loopback_pair(&ns).unwrap()
+    skillbus_test_support::loopback_pair(&format!("select-{test}"))
 }
 
 fn target(name: &str) -> OptionTarget {

@@ -7,65 +7,32 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use skillbus_bus::endpoints::Update;
 use skillbus_bus::msg::{
-    FourierKind, FourierSpec, ModelLibrary, SegmentParams, SegmentReply, SegmentRequest, SkillDef,
-    Trajectory,
+    ModelLibrary, SegmentParams, SegmentReply, SegmentRequest, SkillDef, Trajectory,
 };
 use skillbus_bus::{Bus, Name};
-use skillbus_cst::synthetic::{Skill, abstractions, located_demonstration};
 use skillbus_services::cst::{CstService, ServiceConfig, StreamConfig, Streamer, segment};
+use skillbus_test_support::fixtures::cst;
 
 const WAIT: Duration = Duration::from_secs(60);
-const VARS: usize = 4;
 
 fn pair(test: &str) -> (Bus, Bus) {
-    let ns = Name::new("namespace", format!("cst-{test}-{}", std::process::id())).unwrap();
-    Bus::loopback_pair(&ns).unwrap()
+    skillbus_test_support::loopback_pair(&format!("cst-{test}"))
 }
 
 fn params() -> SegmentParams {
-    SegmentParams {
-        segment_order: 2,
-        merge: Some(FourierSpec {
-            order: 5,
-            kind: FourierKind::Full,
-        }),
-        max_particles: 100,
-        kept_particles: 50,
-        noise_variance: 0.09,
-        noise_scale: 0.001,
-        weight_scale: 100.0,
-        gamma: 0.9,
-        seed: 3,
-        ..SegmentParams::default()
-    }
+    cst::params()
 }
 
 fn demos(env: &str) -> Vec<Trajectory> {
-    let mut rng = ChaCha8Rng::seed_from_u64(42);
-    let skills = [
-        Skill::random(&mut rng, 0),
-        Skill::random(&mut rng, 2),
-        Skill::random(&mut rng, 1),
-    ];
-    (0..2)
-        .map(|i| {
-            let mut rng = ChaCha8Rng::seed_from_u64(i);
-            let mut t =
-                located_demonstration(&mut rng, &skills, VARS, 150, 0.3, 0.9, &format!("d{i}")).0;
-            t.env = env.to_owned();
-            t
-        })
-        .collect()
+    cst::demos(&cst::skills(42), 0, env)
 }
 
 fn request(trajectories: Vec<Trajectory>) -> SegmentRequest {
     SegmentRequest {
         env: "synthetic".into(),
-        library: ModelLibrary::Inline(abstractions(VARS + 1, 5)),
+        library: ModelLibrary::Inline(cst::library()),
         trajectories,
         params: params(),
         id_prefix: Some("q".into()),
@@ -172,7 +139,7 @@ fn streaming_publishes_the_merged_trees_skills() {
         &server,
         StreamConfig {
             name: "cs".into(),
-            library: Some(abstractions(VARS + 1, 5)),
+            library: Some(cst::library()),
             params: params(),
             spec_timeout: Duration::from_secs(1),
         },

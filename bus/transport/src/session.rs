@@ -175,27 +175,6 @@ impl Bus {
         })
     }
 
-    /// Two sessions on `namespace` over loopback TCP, the second connected to the first, and
-    /// neither on the well-known rendezvous: a server and its client in one process, for
-    /// loopback tests of an endpoint or a service.
-    ///
-    /// # Errors
-    /// A session could not be opened.
-    pub fn loopback_pair(namespace: &Name) -> Result<(Bus, Bus), BusError> {
-        let server = Bus::open(&BusConfig {
-            namespace: namespace.clone(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })?;
-        let client = Bus::open(&BusConfig {
-            namespace: namespace.clone(),
-            connect: server.locators(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })?;
-        Ok((server, client))
-    }
-
     /// The key space of this bus's namespace.
     pub fn keys(&self) -> &Keys {
         &self.keys
