@@ -1,4 +1,3 @@
 //! skillbus-dashboards: static figures (learning curves, trajectories, heatmaps) and dashboards.
 
 pub mod figures;
-pub mod report;

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use anyhow::{Result, bail};
 use clap::Args;
-use skillbus_dashboards::report;
+use skillbus_experiments::report;
 
 #[derive(Debug, Args)]
 pub struct ReportArgs {

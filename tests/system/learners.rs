@@ -487,9 +487,13 @@ fn playroom_experiments_write_steps_curves_tests_and_switches() {
             let mean: f64 = line.split(',').nth(3).unwrap().parse().unwrap();
             assert!((1.0..=300.0).contains(&mean), "{line}");
         }
-        let tests = std::fs::read_to_string(out.join("tests.csv")).unwrap();
-        assert!(tests.starts_with("window,a,b,"), "{tests}");
+        let tests = std::fs::read_to_string(out.join("step-tests.csv")).unwrap();
+        assert!(
+            tests.starts_with("window,a,b,n_a,n_b,mean_steps_a"),
+            "{tests}"
+        );
         assert!(tests.lines().count() > 1, "{tests}");
+        assert!(!out.join("tests.csv").exists(), "one name, one schema");
         for fig in ["steps.png", "learning-curves.png"] {
             assert!(out.join(fig).metadata().unwrap().len() > 1000, "{fig}");
         }

@@ -14,7 +14,6 @@ mod common;
 
 use common::{arg, chaining_run, table};
 use skillbus_chaining::{ChainingAgent, SkillTree, Stage, TracePoint};
-use skillbus_learn::run::splitmix64_mix;
 use skillbus_wire::Env;
 
 fn stage(s: &Stage) -> String {
@@ -127,7 +126,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let learned = agent.into_options().converged_only();
     let mut given = cfg;
     given.tree.discover = false;
-    let gseed = splitmix64_mix(seed ^ 0x6769_7665_6e5f_6f70);
+    let gseed = skillbus_chaining::given::given_seed(seed);
     let mut env = table(gseed)?;
     let mut agent = ChainingAgent::with_options(env.spec(), given, gseed, learned)?;
     let [x, y] = *skillbus_sim::pinball::PinballConfig::resolve("simple")?

@@ -129,6 +129,13 @@ pub fn initiation_classifier(
     )?)
 }
 
+/// The seed of a given-options agent in run `run_seed` of an experiment: a stream of its own
+/// (the run seed mixed with the salt "given_op"), so that the agent given the options does not
+/// replay the draws of the agent that learned them.
+pub fn given_seed(run_seed: u64) -> u64 {
+    skillbus_learn::run::splitmix64_mix(run_seed ^ 0x6769_7665_6e5f_6f70)
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)]
@@ -291,3 +298,4 @@ mod tests {
         assert_eq!(inner.links(2).unwrap().target, Some(1));
     }
 }
+

@@ -33,6 +33,7 @@ mod error;
 pub mod format;
 mod progress;
 mod read;
+pub mod report;
 mod run;
 mod start;
 mod write;

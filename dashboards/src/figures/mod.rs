@@ -12,9 +12,11 @@
 //!
 //! ```no_run
 //! use skillbus_dashboards::figures::{self, LearningCurves};
-//! use skillbus_experiments::read_summary;
+//! use skillbus_stats::{SummaryRow, summarize};
 //!
-//! let rows = read_summary("results/pinball/summary.csv")?;
+//! let rows: Vec<SummaryRow> = (0..50)
+//!     .map(|e| SummaryRow::new("flat", e, summarize(&[-1000.0 + 10.0 * e as f64, -990.0])))
+//!     .collect();
 //! let fig = LearningCurves::from_summary(&rows).title("Pinball");
 //! figures::save_png_and_svg(&fig, "results/pinball/learning-curves", figures::CURVES_SIZE)?;
 //! # Ok::<(), Box<dyn std::error::Error>>(())

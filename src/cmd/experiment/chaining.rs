@@ -20,7 +20,6 @@ use skillbus_bus::Env;
 use skillbus_chaining::{ChainingAgent, ChainingConfig, ChainingError, LearnedOptions};
 use skillbus_experiments::{
     Condition, EpisodeRecord, ExperimentResult, RunContext, compare_windows, run_experiment,
-    splitmix64_mix,
 };
 use skillbus_learn::FlatLearner;
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
@@ -282,7 +281,7 @@ impl<'a> ChainingRuns<'a> {
                     };
                     let mut given = given_cfg;
                     given.tree.discover = false;
-                    let seed = splitmix64_mix(ctx.seed ^ 0x6769_7665_6e5f_6f70);
+                    let seed = skillbus_chaining::given::given_seed(ctx.seed);
                     let mut env = table_env(table, rules, seed);
                     let mut agent = ChainingAgent::with_options(env.spec(), given, seed, options)?;
                     for e in 0..ctx.episodes {

@@ -142,7 +142,7 @@ fn write_results(
     let written = result
         .write_csv(&dir)
         .with_context(|| format!("writing results to {}", dir.display()))?;
-    let figures = skillbus_dashboards::report::render_summary(&written.summary)?;
+    let figures = skillbus_experiments::report::render_summary(&written.summary)?;
     for c in &result.conditions {
         print_window_summary(c, harness.episodes);
     }

@@ -1,6 +1,6 @@
 //! Steps per episode for experiments measured that way (seed Fig. 4.8, 4.9): the per-episode
 //! summary of steps across runs (`steps-summary.csv`), its learning curves (`steps.png`/`.svg`)
-//! and Welch tests of "fewer steps" between conditions over episode windows (`tests.csv`).
+//! and Welch tests of "fewer steps" between conditions over episode windows (`step-tests.csv`; the returns' tests are `tests.csv`).
 
 use std::fmt::Write as _;
 use std::ops::Range;
@@ -46,7 +46,7 @@ pub fn write_steps(result: &ExperimentResult, dir: &Path, title: &str) -> Result
 }
 
 /// Welch tests that condition `a` takes fewer steps than `b` over each window, printed and
-/// written to `tests.csv` (pairs with a missing condition, windows past the end are skipped).
+/// written to `step-tests.csv` (pairs with a missing condition, windows past the end are skipped).
 pub fn write_step_tests(
     result: &ExperimentResult,
     pairs: &[(&str, &str)],
@@ -96,7 +96,7 @@ pub fn write_step_tests(
             );
         }
     }
-    let path = dir.join("tests.csv");
+    let path = dir.join("step-tests.csv");
     std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
     Ok(path)
 }

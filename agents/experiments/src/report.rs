@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use skillbus_experiments::{HarnessError, is_summary_csv, read_summary};
+use skillbus_dashboards::figures::{self, CURVES_SIZE, FigureError, LearningCurves};
 
-use crate::figures::{self, CURVES_SIZE, FigureError, LearningCurves};
+use crate::{HarnessError, is_summary_csv, read_summary};
 
 /// Why a report could not be made.
 #[derive(Debug, thiserror::Error)]

@@ -1,7 +1,7 @@
 //! `report::render_dir`: finds harness summaries one level deep and renders each to PNG + SVG.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use skillbus_dashboards::report::{self, ReportError};
+use skillbus_experiments::report::{self, ReportError};
 use skillbus_experiments::{
     Condition, EpisodeRecord, HarnessConfig, Progress, RunContext, run_experiment,
 };
