@@ -71,25 +71,31 @@ fn may_do_io(rel: &str) -> bool {
     TRANSPORT_DIRS.iter().any(|d| rel.starts_with(d))
 }
 
-/// The workspace members' package names, from `cargo metadata`.
-fn workspace_packages() -> Vec<String> {
+/// What `cargo ARGS` prints in the repository (the cargo running the tests).
+fn cargo(args: &[&str]) -> String {
     let out = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
-        .args([
-            "metadata",
-            "--no-deps",
-            "--format-version",
-            "1",
-            "--offline",
-        ])
+        .args(args)
         .current_dir(ROOT)
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "{}",
+        "cargo {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let meta: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The workspace members' package names, from `cargo metadata`.
+fn workspace_packages() -> Vec<String> {
+    let json = cargo(&[
+        "metadata",
+        "--no-deps",
+        "--format-version",
+        "1",
+        "--offline",
+    ]);
+    let meta: serde_json::Value = serde_json::from_str(&json).unwrap();
     meta["packages"]
         .as_array()
         .unwrap()
@@ -101,27 +107,18 @@ fn workspace_packages() -> Vec<String> {
 /// The zenoh or tokio packages in `krate`'s dependency tree (normal, build and dev edges, every
 /// feature), by `cargo tree`.
 fn transport_in_tree(krate: &str) -> Vec<String> {
-    let out = std::process::Command::new(std::env::var("CARGO").unwrap_or("cargo".into()))
-        .args([
-            "tree",
-            "--offline",
-            "--all-features",
-            "-e",
-            "normal,build,dev",
-            "--prefix",
-            "none",
-            "-p",
-            krate,
-        ])
-        .current_dir(ROOT)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let mut hits: Vec<String> = String::from_utf8_lossy(&out.stdout)
+    let tree = cargo(&[
+        "tree",
+        "--offline",
+        "--all-features",
+        "-e",
+        "normal,build,dev",
+        "--prefix",
+        "none",
+        "-p",
+        krate,
+    ]);
+    let mut hits: Vec<String> = tree
         .lines()
         .filter_map(|l| l.split_whitespace().next())
         .filter(|name| *name == "tokio" || *name == "zenoh" || name.starts_with("zenoh-"))

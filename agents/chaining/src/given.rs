@@ -298,4 +298,3 @@ mod tests {
         assert_eq!(inner.links(2).unwrap().target, Some(1));
     }
 }
-

@@ -12,7 +12,7 @@ use crate::error::CstError;
 use crate::model::Model;
 
 /// Data with its ground truth: step t has `states[t]` and target (or reward) `targets[t]`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Instance {
     pub states: Vec<Vec<f64>>,
     pub targets: Vec<f64>,
@@ -144,12 +144,7 @@ pub fn abstraction_segments<R: Rng + ?Sized>(
     max_len: usize,
     noise: f64,
 ) -> Instance {
-    let mut inst = Instance {
-        states: Vec::new(),
-        targets: Vec::new(),
-        changepoints: Vec::new(),
-        models: Vec::new(),
-    };
+    let mut inst = Instance::default();
     let sign = |rng: &mut R| if rng.random_bool(0.5) { 1.0 } else { -1.0 };
     for k in 0..segments {
         let q = loop {
@@ -267,12 +262,7 @@ pub fn demonstration<R: Rng + ?Sized>(
     max_len: usize,
     noise: f64,
 ) -> Instance {
-    let mut inst = Instance {
-        states: Vec::new(),
-        targets: Vec::new(),
-        changepoints: Vec::new(),
-        models: Vec::new(),
-    };
+    let mut inst = Instance::default();
     for (k, skill) in skills.iter().enumerate() {
         if k > 0 {
             inst.changepoints.push(inst.targets.len());
@@ -418,12 +408,7 @@ pub fn controlled_segments<R: Rng + ?Sized>(
     max_len: usize,
     speed_noise: f64,
 ) -> Instance {
-    let mut inst = Instance {
-        states: Vec::new(),
-        targets: Vec::new(),
-        changepoints: Vec::new(),
-        models: Vec::new(),
-    };
+    let mut inst = Instance::default();
     let mut x: Vec<f64> = (0..vars).map(|_| rng.random_range(0.4..1.0)).collect();
     for k in 0..segments {
         let q = loop {

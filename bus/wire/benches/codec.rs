@@ -4,21 +4,9 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use serde::{Serialize, de::DeserializeOwned};
+use skillbus_fixtures::transition;
 use skillbus_wire::msg::*;
 use std::hint::black_box;
-
-fn transition() -> Transition {
-    Transition {
-        episode: 12,
-        t: 345,
-        state: vec![0.2312, 0.8731, 0.4412, -0.9123],
-        action: Action::Discrete(2),
-        reward: -5.0,
-        next_state: vec![0.2342, 0.8701, 0.4392, -0.9077],
-        terminal: false,
-        truncated: false,
-    }
-}
 
 /// A skill as skill chaining produces it in Pinball: 5 actions × 256 weights (3rd-order Fourier
 /// over 4 variables), an 81-weight logistic initiation classifier.
