@@ -30,17 +30,22 @@
 
 mod compare;
 mod error;
+mod experiment_error;
 pub mod format;
+mod output;
 mod progress;
 mod read;
 pub mod report;
 mod run;
 mod start;
+pub mod studies;
 mod write;
 
 pub use compare::{WindowTest, compare_windows, read_condition};
 pub use error::HarnessError;
+pub use experiment_error::{Context, ExperimentError};
 pub use format::EpisodeRow;
+pub use output::{total_steps, window_summary, write_results};
 pub use progress::Progress;
 pub use read::{is_summary_csv, read_episodes, read_summary};
 pub use run::{

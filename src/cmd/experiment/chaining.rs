@@ -26,11 +26,11 @@ use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
 
 use super::super::chaining_args::{ChainingArgs, with_file};
 use super::super::compare::{TESTS_HEADER, test_line, test_row, write_file};
-use super::chaining_figures::{Sample, draw_sample};
 use super::chaining_trees::{TreeRow, write_trees};
 use super::given_steps::{FirstSteps, write_first_steps};
 use super::starts::write_starts;
 use super::{HarnessArgs, TableArgs, write_results};
+use skillbus_experiments::studies::chaining_figures::{Sample, draw_sample};
 
 /// Which of a chaining run's options the given condition gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -1,25 +1,16 @@
-//! `skillbus experiment pinball-cst`: CST on the Pinball demonstration pairs (seed §5.3.1):
-//! each pair segmented (the second trajectory with the alignment bias) and merged into a skill
-//! tree, written as CSV and drawn as seed Fig. 5.7 (segments per trajectory, merged skills),
-//! and each skill's initiation set trained from the demonstrations (Fig. 5.8).
+//! `skillbus experiment pinball-cst`: the flags of CST on the Pinball demonstration pairs (seed
+//! §5.3.1, Fig. 5.7–5.8) and of the pairs' segmentation (shared with `pinball-cst-agents`); the
+//! study is `skillbus_experiments::studies::pinball_cst`.
 
-use std::fs;
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::path::PathBuf;
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::Args;
-use skillbus_bus::Env;
-use skillbus_bus::codec;
-use skillbus_bus::msg::{Geometry, NoisePriorReading, Trajectory};
-use skillbus_dashboards::figures::{Corner, TrajectoryFigure, save};
-use skillbus_sim::pinball::{Pinball, PinballOptions};
+use skillbus_bus::msg::NoisePriorReading;
+use skillbus_experiments::studies::cst_segment::{SegmentSettings, Targets};
+use skillbus_experiments::studies::pinball_cst::{DemoPairs, PairReport, PinballCst};
 
 use super::TableArgs;
-use super::cst_initiation::{draw_initiation_sets, initiation_sets};
-use super::cst_segment::{
-    PairTree, SegmentSettings, Targets, segment_pair, segments_csv, tree_csv,
-};
 
 #[derive(Debug, Args)]
 pub struct PinballCstArgs {
@@ -45,8 +36,9 @@ pub struct DemoArgs {
     /// Demonstration pairs to use.
     #[arg(long, default_value_t = 5)]
     pub pairs: usize,
-    /// The segmenter's regression targets.
-    #[arg(long, value_enum, default_value = "traces")]
+    /// The segmenter's regression targets: `traces` (Fig. 5.4's online traces) or `returns`
+    /// (exact returns to the end, eq. 5.5).
+    #[arg(long, default_value = "traces")]
     pub targets: Targets,
     /// k, the expected skill length in steps.
     #[arg(long, default_value_t = SegmentSettings::default().expected_length)]
@@ -89,20 +81,17 @@ impl DemoArgs {
         }
     }
 
-    /// Pair `k` (0-based): the demonstrations from the first and the second start.
-    ///
-    /// # Errors
-    /// A missing or undecodable file.
-    pub fn load_pair(&self, k: usize) -> Result<[Trajectory; 2]> {
-        Ok([
-            load(&self.demos.join(format!("demo-s0-{k}.cbor")))?,
-            load(&self.demos.join(format!("demo-s1-{k}.cbor")))?,
-        ])
+    /// The demonstration pairs the flags name.
+    pub fn pairs(&self) -> DemoPairs {
+        DemoPairs {
+            dir: self.demos.clone(),
+            pairs: self.pairs,
+        }
     }
 }
 
 /// `mode` or `literal`.
-fn parse_reading(s: &str) -> Result<NoisePriorReading, String> {
+fn parse_reading(s: &str) -> std::result::Result<NoisePriorReading, String> {
     match s {
         "mode" => Ok(NoisePriorReading::Mode),
         "literal" => Ok(NoisePriorReading::Literal),
@@ -110,40 +99,19 @@ fn parse_reading(s: &str) -> Result<NoisePriorReading, String> {
     }
 }
 
-/// Reads one CBOR `Trajectory`.
-fn load(path: &Path) -> Result<Trajectory> {
-    let bytes = fs::read(path).with_context(|| format!("reading {}", path.display()))?;
-    codec::decode_unchecked(&bytes).with_context(|| format!("decoding {}", path.display()))
-}
-
 pub fn pinball_cst(a: PinballCstArgs) -> Result<()> {
     let (table, rules) = a.table.load()?;
-    let env = Pinball::new(
-        table.clone(),
-        PinballOptions {
-            rules,
-            seed: a.seed,
-            max_steps: None,
-        },
-    );
-    let spec = env.spec().clone();
-    let geometry = spec.geometry.clone().unwrap_or_default();
-    let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
-    let settings = a.demos.settings(a.seed);
-    if a.demos.pairs == 0 {
-        bail!("no demonstration pairs");
-    }
-    fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let mut files = Vec::new();
-    let mut segments_all = String::new();
-    let mut trees_all = String::from("pair,");
-    for k in 0..a.demos.pairs {
-        let [first, second] = a.demos.load_pair(k)?;
-        let t0 = Instant::now();
-        let t = segment_pair(&spec, &settings, [&first, &second])?;
-        let wall = t0.elapsed().as_secs_f64();
+    let study = PinballCst {
+        table,
+        rules,
+        demos: a.demos.pairs(),
+        settings: a.demos.settings(a.seed),
+        seed: a.seed,
+        out: a.out,
+    };
+    let files = study.run(&mut |r: &PairReport<'_>| {
         let lens = |c: usize| -> Vec<String> {
-            let l: Vec<String> = t.chains[c].iter().map(|s| s.len().to_string()).collect();
+            let l: Vec<String> = r.tree.chains[c].iter().map(|s| s.len().to_string()).collect();
             if l.len() > 12 {
                 vec![format!("{} segments", l.len())]
             } else {
@@ -151,91 +119,19 @@ pub fn pinball_cst(a: PinballCstArgs) -> Result<()> {
             }
         };
         println!(
-            "pair {}: {} steps → segments [{}], {} steps → segments [{}]; {} skills in the tree ({} roots); {wall:.2} s",
-            k + 1,
-            first.rewards.len(),
+            "pair {}: {} steps → segments [{}], {} steps → segments [{}]; {} skills in the tree ({} roots); {:.2} s",
+            r.pair,
+            r.trajectories[0].rewards.len(),
             lens(0).join(" "),
-            second.rewards.len(),
+            r.trajectories[1].rewards.len(),
             lens(1).join(" "),
-            t.tree.nodes().len(),
-            t.tree.roots().len(),
+            r.tree.tree.nodes().len(),
+            r.tree.tree.roots().len(),
+            r.wall,
         );
-        let seg = segments_csv(k + 1, [&first, &second], &t);
-        let tree = tree_csv(&t);
-        files.push(write(&a.out.join(format!("segments-{}.csv", k + 1)), &seg)?);
-        files.push(write(&a.out.join(format!("tree-{}.csv", k + 1)), &tree)?);
-        segments_all.push_str(if k == 0 {
-            &seg
-        } else {
-            seg.split_once('\n').map_or("", |s| s.1)
-        });
-        for (i, line) in tree.lines().enumerate() {
-            if i == 0 && k == 0 {
-                trees_all.push_str(line);
-                trees_all.push('\n');
-            } else if i > 0 {
-                trees_all.push_str(&format!("{},{line}\n", k + 1));
-            }
-        }
-        files.extend(draw_pair(k + 1, [&first, &second], &t, &geometry, &a.out)?);
-        let sets = initiation_sets([&first, &second], &t, &bounds)?;
-        files.extend(draw_initiation_sets(k + 1, &sets, &geometry, &a.out)?);
-    }
-    files.push(write(&a.out.join("segments.csv"), &segments_all)?);
-    files.push(write(&a.out.join("trees.csv"), &trees_all)?);
+    })?;
     for p in files {
         println!("wrote {}", p.display());
     }
     Ok(())
-}
-
-fn write(path: &Path, text: &str) -> Result<PathBuf> {
-    fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path.to_owned())
-}
-
-/// The (x, y) points of steps `start..=end` (the next segment's first state closes the line).
-fn xy(tr: &Trajectory, start: usize, end: usize) -> Vec<[f64; 2]> {
-    tr.states
-        .iter()
-        .take(end + 1)
-        .skip(start)
-        .filter_map(|s| Some([*s.first()?, *s.get(1)?]))
-        .collect()
-}
-
-/// `segments-K.png` (each trajectory's segments in their own colours, seed Fig. 5.7 left) and
-/// `skills-K.png` (the segments coloured by the tree node they merged into).
-fn draw_pair(
-    k: usize,
-    pair: [&Trajectory; 2],
-    t: &PairTree,
-    geometry: &Geometry,
-    dir: &Path,
-) -> Result<Vec<PathBuf>> {
-    let mut by_segment = Vec::new();
-    let mut by_node = Vec::new();
-    for (c, (chain, nodes)) in t.chains.iter().zip(&t.nodes).enumerate() {
-        for (i, (s, n)) in chain.iter().zip(nodes).enumerate() {
-            let pts = xy(pair[c], s.start, s.end);
-            by_segment.push((format!("start {} segment {}", c + 1, i + 1), pts.clone()));
-            by_node.push((format!("skill {n}"), pts));
-        }
-    }
-    let seg = TrajectoryFigure::new(geometry.clone(), by_segment)
-        .title(format!("Pair {k}: CST segmentation of each demonstration"))
-        .legend(Corner::UpperRight);
-    let skills = TrajectoryFigure::new(geometry.clone(), by_node)
-        .title(format!(
-            "Pair {k}: merged skill tree ({} skills)",
-            t.tree.nodes().len()
-        ))
-        .legend(Corner::UpperRight);
-    let files = vec![
-        dir.join(format!("segments-{k}.png")),
-        dir.join(format!("skills-{k}.png")),
-    ];
-    save(&seg, &files[0], (800, 800))?;
-    save(&skills, &files[1], (800, 800))?;
-    Ok(files)
 }

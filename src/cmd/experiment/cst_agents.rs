@@ -21,8 +21,8 @@ use skillbus_experiments::{Condition, EpisodeRecord, RunContext, splitmix64_mix}
 use super::super::chaining_args::ChainingArgs;
 use super::chaining::{ChainingRuns, GivenOptions, Which, table_env, write_tests};
 use super::cst::DemoArgs;
-use super::cst_segment::{PairTree, segment_pair};
 use super::{HarnessArgs, TableArgs, write_results};
+use skillbus_experiments::studies::cst_segment::{PairTree, segment_pair};
 
 #[derive(Debug, Args)]
 pub struct PinballCstAgentsArgs {
@@ -78,7 +78,7 @@ pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
     let settings = a.demos.settings(a.segment_seed);
     let mut trees: Vec<([Trajectory; 2], PairTree)> = Vec::new();
     for k in 0..a.demos.pairs {
-        let pair = a.demos.load_pair(k)?;
+        let pair = a.demos.pairs().load_pair(k)?;
         let t = segment_pair(&spec, &settings, [&pair[0], &pair[1]])?;
         println!(
             "pair {}: {} skills in the tree ({} roots)",

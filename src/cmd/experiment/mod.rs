@@ -4,12 +4,9 @@
 mod abstraction;
 mod abstraction_figures;
 mod chaining;
-mod chaining_figures;
 mod chaining_trees;
 mod cst;
 mod cst_agents;
-mod cst_initiation;
-mod cst_segment;
 mod flat;
 mod given_steps;
 mod playroom;
@@ -21,7 +18,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_experiments::{ConditionResult, ExperimentResult, HarnessConfig, Progress};
+use skillbus_experiments::{ExperimentResult, HarnessConfig, Progress};
 use skillbus_sim::pinball::{PinballConfig, Rules};
 
 use super::sim::RulesArg;
@@ -139,43 +136,18 @@ fn write_results(
     elapsed: f64,
 ) -> Result<(PathBuf, Vec<PathBuf>)> {
     let dir = harness.out_dir();
-    let written = result
-        .write_csv(&dir)
+    let files = skillbus_experiments::write_results(result, &dir)
         .with_context(|| format!("writing results to {}", dir.display()))?;
-    let figures = skillbus_experiments::report::render_summary(&written.summary)?;
     for c in &result.conditions {
-        print_window_summary(c, harness.episodes);
+        println!(
+            "{}",
+            skillbus_experiments::window_summary(c, harness.episodes)
+        );
     }
-    let steps: u64 = result
-        .conditions
-        .iter()
-        .flat_map(|c| &c.runs)
-        .flat_map(|r| &r.episodes)
-        .map(|e| e.steps)
-        .sum();
+    let steps = skillbus_experiments::total_steps(result);
     println!(
         "{steps} steps in {elapsed:.1} s: {:.0} steps/s (all threads, physics included)",
         steps as f64 / elapsed
     );
-    let mut files = written.episodes.clone();
-    files.push(written.summary.clone());
-    files.extend(figures);
     Ok((dir, files))
-}
-
-/// Mean return of the first and the last ten episodes, with 95 % confidence intervals.
-fn print_window_summary(c: &ConditionResult, episodes: usize) {
-    let w = 10.min(episodes);
-    let first = c.window_stats(0..w);
-    let last = c.window_stats(episodes - w..episodes);
-    println!(
-        "{}: mean return, episodes 1-{w}: {:.1} ± {:.1}; episodes {}-{episodes}: {:.1} ± {:.1} (95 % CI over {} runs)",
-        c.name,
-        first.mean,
-        first.ci95,
-        episodes - w + 1,
-        last.mean,
-        last.ci95,
-        first.n
-    );
 }

@@ -4,11 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use skillbus_bus::msg::{Classifier, Geometry};
+use super::Result;
 use skillbus_chaining::{ChainingAgent, TracePoint};
 use skillbus_dashboards::figures::{Corner, Grid, Heatmap, TrajectoryFigure, save};
 use skillbus_learn::classifier::accepts;
+use skillbus_wire::msg::{Classifier, Geometry};
 
 /// Label of the steps the task policy took with primitive actions.
 const PRIMITIVE: &str = "primitive";

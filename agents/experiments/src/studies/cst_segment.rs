@@ -3,25 +3,38 @@
 //! trajectory of a pair segmented plainly, the second with the alignment bias at the first's
 //! changepoints, both merged into one skill tree per pair.
 
-use anyhow::{Context, Result};
-use clap::ValueEnum;
-use skillbus_bus::msg::{
-    Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, NoisePriorReading, StateFeature,
-    Trajectory,
-};
+use super::Result;
+use crate::Context;
 use skillbus_cst::{
     AlignmentBias, MergeConfig, Model, NoisePrior, Segment, Segmenter, SegmenterConfig, SkillTree,
     StepControl,
 };
 use skillbus_learn::AbstractionMap;
+use skillbus_wire::msg::{
+    Abstraction, ActionSpace, EnvSpec, FourierKind, FourierSpec, NoisePriorReading, StateFeature,
+    Trajectory,
+};
 
 /// Regression targets of the segmenter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Targets {
     /// Exact returns to the end of each demonstration (eq. 5.5), γ = 0 regression.
     Returns,
     /// Fig. 5.4's online traces (returns stop at each candidate segment's end).
     Traces,
+}
+
+impl std::str::FromStr for Targets {
+    type Err = String;
+
+    /// `returns` or `traces`.
+    fn from_str(s: &str) -> std::result::Result<Targets, String> {
+        match s {
+            "returns" => Ok(Targets::Returns),
+            "traces" => Ok(Targets::Traces),
+            _ => Err(format!("`{s}`: expected `returns` or `traces`")),
+        }
+    }
 }
 
 /// The seed's §5.3.1 settings.

@@ -4,10 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use skillbus_bus::msg::{Classifier, Geometry, Trajectory};
+use super::Result;
 use skillbus_dashboards::figures::{Grid, Heatmap, save};
 use skillbus_learn::{InitiationClassifier, LogisticClassifier, LogisticConfig};
+use skillbus_wire::msg::{Classifier, Geometry, Trajectory};
 
 use super::chaining_figures::coverage;
 use super::cst_segment::PairTree;

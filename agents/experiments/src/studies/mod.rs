@@ -1,0 +1,13 @@
+//! The seed's experiments as library calls: each study is a plain configuration struct whose
+//! `run` runs its conditions through the harness and returns the results; writing them is
+//! [`crate::write_results`] and the study's own writers. The CLI (`skillbus experiment …`)
+//! only turns flags into these structs and prints what they return.
+
+pub mod chaining_figures;
+pub mod cst_initiation;
+pub mod cst_segment;
+pub mod pinball_cst;
+pub mod pinball_flat;
+
+/// What a study returns.
+pub(crate) type Result<T> = std::result::Result<T, crate::ExperimentError>;

@@ -1,0 +1,98 @@
+//! The seed's experiments run in process as library calls (no spawned binary): small settings,
+//! checked files and numbers, and the same result twice from the same seeds.
+#![allow(clippy::unwrap_used)]
+
+use skillbus_experiments::studies::cst_segment::SegmentSettings;
+use skillbus_experiments::studies::pinball_cst::{DemoPairs, PinballCst};
+use skillbus_experiments::studies::pinball_flat::PinballFlat;
+use skillbus_experiments::{HarnessConfig, Progress, write_results};
+use skillbus_learn::FlatConfig;
+use skillbus_sim::pinball::{PinballConfig, Rules};
+
+fn harness(runs: usize, episodes: usize) -> HarnessConfig {
+    HarnessConfig::new(runs, episodes)
+        .base_seed(1)
+        .progress(Progress::Hidden)
+}
+
+#[test]
+fn pinball_flat_runs_writes_and_repeats_itself() {
+    let study = PinballFlat {
+        table: PinballConfig::resolve("simple").unwrap(),
+        rules: Rules::Java,
+        learner: FlatConfig {
+            max_steps: 200,
+            ..FlatConfig::pinball()
+        },
+        harness: harness(2, 3),
+    };
+    let result = study.run().unwrap();
+    assert_eq!(result.conditions.len(), 1);
+    let runs = &result.conditions[0].runs;
+    assert_eq!(runs.len(), 2);
+    assert!(runs.iter().all(|r| r.episodes.len() == 3));
+    assert!(
+        runs.iter()
+            .flat_map(|r| &r.episodes)
+            .all(|e| e.steps <= 200)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let files = write_results(&result, dir.path()).unwrap();
+    for name in ["flat.csv", "summary.csv", "learning-curves.png"] {
+        assert!(files.contains(&dir.path().join(name)), "{name}: {files:?}");
+    }
+    let again = study.run().unwrap();
+    assert_eq!(again.conditions[0].rows(), result.conditions[0].rows());
+}
+
+#[test]
+fn pinball_cst_segments_and_merges_the_fixture_pairs() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = PinballCst {
+        table: PinballConfig::resolve("hard-two").unwrap(),
+        rules: Rules::Java,
+        demos: DemoPairs {
+            dir: skillbus_fixtures::pinball_demos(),
+            pairs: 2,
+        },
+        settings: SegmentSettings {
+            delta: 1000.0,
+            seed: 1,
+            ..SegmentSettings::default()
+        },
+        seed: 1,
+        out: dir.path().to_owned(),
+    };
+    let mut trees = Vec::new();
+    let files = study
+        .run(&mut |r| trees.push((r.pair, r.tree.tree.nodes().len(), r.tree.tree.roots().len())))
+        .unwrap();
+    assert_eq!(trees.len(), 2);
+    for (pair, skills, roots) in &trees {
+        assert!((1..=6).contains(skills), "pair {pair}: {skills} skills");
+        assert!(*roots >= 1 && roots <= skills, "pair {pair}: {roots} roots");
+    }
+    for name in [
+        "segments.csv",
+        "trees.csv",
+        "segments-1.csv",
+        "tree-2.csv",
+        "skills-1.png",
+    ] {
+        assert!(files.contains(&dir.path().join(name)), "{name}: {files:?}");
+    }
+    let trees_csv = std::fs::read_to_string(dir.path().join("trees.csv")).unwrap();
+    assert!(trees_csv.starts_with("pair,node,parent,model,segments,steps,members\n"));
+    let nodes: usize = trees.iter().map(|t| t.1).sum();
+    assert_eq!(trees_csv.lines().count(), 1 + nodes);
+    // No demonstrations, no study.
+    let none = PinballCst {
+        demos: DemoPairs {
+            dir: dir.path().join("nowhere"),
+            pairs: 1,
+        },
+        ..study.clone()
+    };
+    let err = none.run(&mut |_| {}).unwrap_err().to_string();
+    assert!(err.contains("nowhere"), "{err}");
+}
