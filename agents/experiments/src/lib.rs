@@ -39,6 +39,7 @@ pub mod report;
 mod run;
 mod start;
 pub mod studies;
+pub mod tests_csv;
 mod write;
 
 pub use compare::{WindowTest, compare_windows, read_condition};

@@ -96,3 +96,58 @@ fn pinball_cst_segments_and_merges_the_fixture_pairs() {
     let err = none.run(&mut |_| {}).unwrap_err().to_string();
     assert!(err.contains("nowhere"), "{err}");
 }
+
+#[test]
+fn pinball_chaining_runs_three_conditions_and_writes_its_extras() {
+    use skillbus_chaining::ChainingConfig;
+    use skillbus_experiments::studies::pinball_chaining::{GivenOptions, PinballChaining, Which};
+    let mut chaining = ChainingConfig::pinball();
+    chaining.task.max_steps = 1500;
+    chaining.tree.gestation = 1;
+    let study = PinballChaining {
+        table: PinballConfig::resolve("simple").unwrap(),
+        rules: Rules::Java,
+        chaining,
+        given: chaining,
+        prelearn: 4,
+        given_options: GivenOptions::Converged,
+        conditions: vec![Which::Flat, Which::Chaining, Which::Given],
+        harness: harness(2, 4),
+    };
+    let mut outcome = study.run().unwrap();
+    let names: Vec<&str> = outcome
+        .result
+        .conditions
+        .iter()
+        .map(|c| c.name.as_str())
+        .collect();
+    assert_eq!(names, ["flat", "chaining", "given"]);
+    // Common random numbers: chaining is the flat learner until its first admission, and
+    // prelearn = episodes reuses the chaining runs' options, so every run has its seed.
+    assert_eq!(outcome.trees.len(), 2);
+    assert_eq!(outcome.first_steps.len(), 2);
+    let dir = tempfile::tempdir().unwrap();
+    let (files, lines) = study.write_extras(&mut outcome, dir.path()).unwrap();
+    for name in [
+        "tests.csv",
+        "first-episode.csv",
+        "trees.csv",
+        "given-first-steps.csv",
+    ] {
+        assert!(files.contains(&dir.path().join(name)), "{name}: {files:?}");
+    }
+    assert!(
+        lines.iter().any(|l| l.starts_with("final trees:")),
+        "{lines:?}"
+    );
+    let none = PinballChaining {
+        conditions: vec![],
+        ..study
+    };
+    assert!(
+        none.run()
+            .unwrap_err()
+            .to_string()
+            .contains("no conditions")
+    );
+}

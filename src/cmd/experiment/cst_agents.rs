@@ -10,19 +10,14 @@
 
 use std::time::Instant;
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use clap::Args;
-use skillbus_bus::Env;
-use skillbus_bus::msg::{ActionSpace, Trajectory};
-use skillbus_chaining::ChainingAgent;
-use skillbus_cst::{CstOptionsConfig, Demonstration, chaining_options};
-use skillbus_experiments::{Condition, EpisodeRecord, RunContext, splitmix64_mix};
+use skillbus_experiments::studies::pinball_cst_agents::PinballCstAgents;
 
 use super::super::chaining_args::ChainingArgs;
-use super::chaining::{ChainingRuns, GivenOptions, Which, table_env, write_tests};
+use super::chaining::{GivenOptionsArg, WhichArg};
 use super::cst::DemoArgs;
 use super::{HarnessArgs, TableArgs, write_results};
-use skillbus_experiments::studies::cst_segment::{PairTree, segment_pair};
 
 #[derive(Debug, Args)]
 pub struct PinballCstAgentsArgs {
@@ -52,7 +47,7 @@ pub struct PinballCstAgentsArgs {
     pub prelearn: usize,
     /// Which of the pre-learned options the given agents get.
     #[arg(long, value_enum, default_value = "converged")]
-    pub given_options: GivenOptions,
+    pub given_options: GivenOptionsArg,
     /// Conditions beside the CST agents.
     #[arg(
         long,
@@ -60,85 +55,40 @@ pub struct PinballCstAgentsArgs {
         value_delimiter = ',',
         default_value = "chaining,given"
     )]
-    pub conditions: Vec<Which>,
+    pub conditions: Vec<WhichArg>,
 }
 
 pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
     let (table, rules) = a.table.load()?;
-    let cfg = a.chaining.config()?;
-    if a.demos.pairs == 0 {
-        bail!("no demonstration pairs");
-    }
-    let spec = table_env(&table, rules, 0).spec().clone();
-    let ActionSpace::Discrete { names } = &spec.actions else {
-        bail!("Pinball has discrete actions");
+    let study = PinballCstAgents {
+        table,
+        rules,
+        chaining: a.chaining.config()?,
+        demos: a.demos.pairs(),
+        settings: a.demos.settings(a.segment_seed),
+        replay: a.replay,
+        option_initial_q: a.option_initial_q,
+        value_from_demos: a.value_from_demos,
+        prelearn: a.prelearn,
+        given_options: a.given_options.into(),
+        conditions: a.conditions.iter().map(|&w| w.into()).collect(),
+        harness: a.harness.config(),
     };
-    let actions = names.len();
-    let bounds: Vec<(f64, f64)> = spec.variables.iter().map(|v| (v.low, v.high)).collect();
-    let settings = a.demos.settings(a.segment_seed);
-    let mut trees: Vec<([Trajectory; 2], PairTree)> = Vec::new();
-    for k in 0..a.demos.pairs {
-        let pair = a.demos.pairs().load_pair(k)?;
-        let t = segment_pair(&spec, &settings, [&pair[0], &pair[1]])?;
+    let started = Instant::now();
+    let result = study.run(&mut |k, t| {
         println!(
-            "pair {}: {} skills in the tree ({} roots)",
-            k + 1,
+            "pair {k}: {} skills in the tree ({} roots)",
             t.tree.nodes().len(),
             t.tree.roots().len()
         );
-        trees.push((pair, t));
-    }
-    let (trees, table, bounds) = (&trees, &table, &bounds);
-    let (replay, initial_q, from_demos) = (a.replay, a.option_initial_q, a.value_from_demos);
-    let cst = Condition::from_fn(
-        "cst",
-        move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| -> Result<()> {
-            let k = ctx.run % trees.len();
-            let (pair, t) = &trees[k];
-            let demos: Vec<Demonstration<'_>> = (0..2)
-                .map(|c| Demonstration {
-                    trajectory: &pair[c],
-                    segments: &t.chains[c],
-                })
-                .collect();
-            let mut options = CstOptionsConfig::new(cfg, bounds.clone(), actions);
-            options.replay_passes = replay;
-            options.initial_q = initial_q;
-            options.id_prefix = format!("cst{}-", k + 1);
-            options.seed = ctx.seed;
-            options.value_from_returns = from_demos;
-            let learned = chaining_options(&t.tree, &demos, &options)?.into_learned()?;
-            let seed = splitmix64_mix(ctx.seed ^ 0x6373_745f_6167_656e);
-            let mut env = table_env(table, rules, seed);
-            let mut agent = ChainingAgent::with_options(env.spec(), cfg, seed, learned)?;
-            for _ in 0..ctx.episodes {
-                emit(agent.episode(&mut env, None, false)?.record);
-            }
-            Ok(())
-        },
-    );
-    let started = Instant::now();
-    let runs = ChainingRuns {
-        table,
-        rules,
-        cfg,
-        given_cfg: cfg,
-        prelearn: a.prelearn,
-        given_options: a.given_options,
-        sample: None,
-        trees: None,
-        first_steps: None,
-    };
-    let result = runs.run(&a.conditions, vec![cst], &a.harness)?;
+    })?;
     let elapsed = started.elapsed().as_secs_f64();
     let (dir, mut files) = write_results(&result, &a.harness, elapsed)?;
-    let e = a.harness.episodes;
-    let mut windows = vec![(0, 5.min(e)), (0, 10.min(e)), (10, 20), (40, 50)];
-    if !windows.contains(&(e.saturating_sub(10), e)) {
-        windows.push((e.saturating_sub(10), e));
+    let (tests, lines) = study.write_tests(&result, &dir)?;
+    files.push(tests);
+    for l in lines {
+        println!("{l}");
     }
-    let pairs = [("cst", "chaining"), ("given", "cst"), ("cst", "given")];
-    files.push(write_tests(&result, &pairs, &windows, &dir)?);
     println!("wall time {elapsed:.1} s");
     for p in files {
         println!("wrote {}", p.display());

@@ -4,14 +4,11 @@
 mod abstraction;
 mod abstraction_figures;
 mod chaining;
-mod chaining_trees;
 mod cst;
 mod cst_agents;
 mod flat;
-mod given_steps;
 mod playroom;
 mod playroom_skill;
-mod starts;
 mod steps;
 
 use std::path::PathBuf;

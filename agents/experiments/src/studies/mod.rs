@@ -4,10 +4,24 @@
 //! only turns flags into these structs and prints what they return.
 
 pub mod chaining_figures;
+pub mod chaining_trees;
 pub mod cst_initiation;
 pub mod cst_segment;
+pub mod given_steps;
+pub mod pinball_chaining;
 pub mod pinball_cst;
+pub mod pinball_cst_agents;
 pub mod pinball_flat;
+pub mod starts;
 
 /// What a study returns.
 pub(crate) type Result<T> = std::result::Result<T, crate::ExperimentError>;
+
+/// Writes `text` to `path`.
+///
+/// # Errors
+/// The file cannot be written (named in the error).
+pub fn write_text(path: &std::path::Path, text: &str) -> Result<()> {
+    use crate::Context;
+    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
+}

@@ -4,20 +4,21 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use skillbus_experiments::{ExperimentResult, StartReport};
+use super::Result;
+use crate::{ExperimentResult, StartReport};
 
-use super::super::compare::write_file;
+use super::write_text;
 
 const HEADER: &str = "condition,runs,mean,median,level,above_level,capped\n";
 
-/// Writes `DIR/first-episode.csv` and prints one line per condition; `None` (nothing written)
-/// without a `base` condition. `cap` is the step cap per episode.
-pub(super) fn write_starts(
+/// Writes `DIR/first-episode.csv` and adds one line per condition to `lines`; `None`
+/// (nothing written) without a `base` condition. `cap` is the step cap per episode.
+pub fn write_starts(
     result: &ExperimentResult,
     base: &str,
     cap: u64,
     dir: &Path,
+    lines: &mut Vec<String>,
 ) -> Result<Option<PathBuf>> {
     let Some(b) = result.condition(base) else {
         return Ok(None);
@@ -28,17 +29,14 @@ pub(super) fn write_starts(
     let mut out = String::from(HEADER);
     for c in &result.conditions {
         let s = c.start_report(level, cap);
-        println!(
-            "{}",
-            line(&c.name, base, episodes - w + 1, episodes, cap, &s)
-        );
+        lines.push(line(&c.name, base, episodes - w + 1, episodes, cap, &s));
         out.push_str(&format!(
             "{},{},{:.1},{:.1},{:.1},{},{}\n",
             c.name, s.runs, s.mean, s.median, s.level, s.above, s.capped
         ));
     }
     let path = dir.join("first-episode.csv");
-    write_file(&path, &out)?;
+    write_text(&path, &out)?;
     Ok(Some(path))
 }
 
@@ -53,7 +51,7 @@ fn line(name: &str, base: &str, lo: usize, hi: usize, cap: u64, s: &StartReport)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use skillbus_experiments::{ConditionResult, EpisodeRecord, RunResult};
+    use crate::{ConditionResult, EpisodeRecord, RunResult};
 
     fn condition(name: &str, firsts: &[(f64, u64)], last: f64) -> ConditionResult {
         ConditionResult {
@@ -85,7 +83,7 @@ mod tests {
                 ),
             ],
         };
-        let path = write_starts(&result, "flat", 250, dir.path())
+        let path = write_starts(&result, "flat", 250, dir.path(), &mut Vec::new())
             .unwrap()
             .unwrap();
         let text = std::fs::read_to_string(path).unwrap();
@@ -97,7 +95,7 @@ mod tests {
              given,3,-5000.0,7000.0,-3250.0,2,1\n"
         );
         assert!(
-            write_starts(&result, "none", 100, dir.path())
+            write_starts(&result, "none", 100, dir.path(), &mut Vec::new())
                 .unwrap()
                 .is_none()
         );

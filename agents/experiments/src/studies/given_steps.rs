@@ -6,24 +6,28 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
+use super::Result;
 use skillbus_chaining::StepSplit;
 
-use super::super::compare::write_file;
+use super::write_text;
 
 const HEADER: &str = "run,return,steps,outside,inside,options,executions,failures\n";
 
 /// One given run's first episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub(super) struct FirstSteps {
+pub struct FirstSteps {
     pub run: usize,
     pub ret: f64,
     pub steps: u64,
     pub split: StepSplit,
 }
 
-/// Writes `DIR/given-first-steps.csv` (rows sorted by run) and prints the summary line.
-pub(super) fn write_first_steps(rows: &mut [FirstSteps], dir: &Path) -> Result<PathBuf> {
+/// Writes `DIR/given-first-steps.csv` (rows sorted by run) and adds the summary line to `lines`.
+pub fn write_first_steps(
+    rows: &mut [FirstSteps],
+    dir: &Path,
+    lines: &mut Vec<String>,
+) -> Result<PathBuf> {
     rows.sort_by_key(|r| r.run);
     let mut out = String::from(HEADER);
     for r in rows.iter() {
@@ -34,10 +38,8 @@ pub(super) fn write_first_steps(rows: &mut [FirstSteps], dir: &Path) -> Result<P
         ));
     }
     let path = dir.join("given-first-steps.csv");
-    write_file(&path, &out)?;
-    if let Some(l) = summary(rows) {
-        println!("{l}");
-    }
+    write_text(&path, &out)?;
+    lines.extend(summary(rows));
     Ok(path)
 }
 
@@ -86,7 +88,7 @@ mod tests {
     fn rows_sorted_and_shares_over_all_steps() {
         let dir = tempfile::tempdir().unwrap();
         let mut rows = vec![row(1, 600, 0, 200, 1), row(0, 100, 50, 50, 3)];
-        let path = write_first_steps(&mut rows, dir.path()).unwrap();
+        let path = write_first_steps(&mut rows, dir.path(), &mut Vec::new()).unwrap();
         assert_eq!(
             std::fs::read_to_string(path).unwrap(),
             "run,return,steps,outside,inside,options,executions,failures\n\

@@ -6,13 +6,14 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use super::Result;
+use crate::Context;
 use skillbus_chaining::{ChainingAgent, ChainingError};
 use skillbus_sim::pinball::PinballConfig;
 
 /// One run's final tree.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct TreeRow {
+pub struct TreeRow {
     pub run: usize,
     /// Options created.
     pub options: usize,
@@ -33,7 +34,7 @@ impl TreeRow {
         agent: &mut ChainingAgent,
         table: &PinballConfig,
         run: usize,
-    ) -> Result<TreeRow, ChainingError> {
+    ) -> std::result::Result<TreeRow, ChainingError> {
         let mut starts_covered = 0;
         for &[x, y] in table.starts() {
             if !agent.available_at(&[x, y, 0.0, 0.0])?.is_empty() {
@@ -57,8 +58,8 @@ impl TreeRow {
     }
 }
 
-/// Writes `trees.csv` (rows sorted by run) and prints a summary line.
-pub(super) fn write_trees(rows: &mut [TreeRow], dir: &Path) -> Result<PathBuf> {
+/// Writes `trees.csv` (rows sorted by run) and adds a summary line to `lines`.
+pub fn write_trees(rows: &mut [TreeRow], dir: &Path, lines: &mut Vec<String>) -> Result<PathBuf> {
     rows.sort_by_key(|r| r.run);
     let path = dir.join("trees.csv");
     let mut out = String::from("run,options,admitted,converged,depth,starts_covered,starts\n");
@@ -75,13 +76,13 @@ pub(super) fn write_trees(rows: &mut [TreeRow], dir: &Path) -> Result<PathBuf> {
         let n = rows.len() as f64;
         let mean = |f: fn(&TreeRow) -> usize| rows.iter().map(f).sum::<usize>() as f64 / n;
         let covering = rows.iter().filter(|r| r.starts_covered > 0).count();
-        println!(
+        lines.push(format!(
             "final trees: {:.1} options per run ({:.1} converged), depth {:.1}; the start state is in an admitted option's set in {covering} of {} runs",
             mean(|r| r.options),
             mean(|r| r.converged),
             mean(|r| r.depth),
             rows.len()
-        );
+        ));
     }
     Ok(path)
 }
@@ -104,7 +105,7 @@ mod tests {
             starts: 1,
         };
         let mut rows = vec![row(1, 0), row(0, 1)];
-        let path = write_trees(&mut rows, &dir).unwrap();
+        let path = write_trees(&mut rows, &dir, &mut Vec::new()).unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(
             text,
