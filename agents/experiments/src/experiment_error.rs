@@ -23,6 +23,10 @@ pub enum ExperimentError {
     Cst(#[from] skillbus_cst::CstError),
     #[error(transparent)]
     Chaining(#[from] skillbus_chaining::ChainingError),
+    #[error(transparent)]
+    Selection(#[from] skillbus_abstraction::SelectError),
+    #[error(transparent)]
+    Playroom(#[from] skillbus_playroom::PlayroomError),
     /// A step failed: what was being done, and why.
     #[error("{context}")]
     Context {

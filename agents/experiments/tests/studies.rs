@@ -151,3 +151,44 @@ fn pinball_chaining_runs_three_conditions_and_writes_its_extras() {
             .contains("no conditions")
     );
 }
+
+#[test]
+fn abstraction_accuracy_scores_every_condition_and_refuses_unknown_exclusions() {
+    use skillbus_abstraction::SampleCount;
+    use skillbus_experiments::studies::abstraction_selection::{
+        AccuracyStudy, Selection, abstraction_accuracy,
+    };
+    use skillbus_sim::playroom::SamplePolicy;
+    let dir = tempfile::tempdir().unwrap();
+    let study = AccuracyStudy {
+        common: Selection {
+            runs: 2,
+            trajectories: 2,
+            seed: 1,
+            threads: None,
+            progress: Progress::Hidden,
+            out: dir.path().to_owned(),
+            policies: vec![SamplePolicy::Optimal],
+            max_steps: 30,
+            eta: skillbus_abstraction::DEFAULT_ETA,
+            exclude: vec![],
+            sample_counts: vec![SampleCount::default()],
+        },
+        rhos: vec![1.0],
+        orders: vec![1, 2],
+        rho: 0.95,
+        order: 2,
+    };
+    let lines = abstraction_accuracy(&study).unwrap();
+    assert!(
+        lines.iter().any(|l| l.starts_with("fraction correct")),
+        "{lines:?}"
+    );
+    let accuracy = std::fs::read_to_string(dir.path().join("accuracy.csv")).unwrap();
+    // Three conditions (ρ 1 at order 2; orders 1 and 2 at ρ 0.95) × two trajectories.
+    assert_eq!(accuracy.lines().count(), 1 + 3 * 2, "{accuracy}");
+    let mut bad = study.clone();
+    bad.common.exclude = vec!["no-such".into()];
+    let err = abstraction_accuracy(&bad).unwrap_err().to_string();
+    assert!(err.contains("no-such"), "{err}");
+}

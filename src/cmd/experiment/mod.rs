@@ -2,7 +2,6 @@
 //! as CSV and drawn as figures. One file per experiment; this one has what they share.
 
 mod abstraction;
-mod abstraction_figures;
 mod chaining;
 mod cst;
 mod cst_agents;

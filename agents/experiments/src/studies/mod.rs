@@ -3,6 +3,8 @@
 //! [`crate::write_results`] and the study's own writers. The CLI (`skillbus experiment …`)
 //! only turns flags into these structs and prints what they return.
 
+pub mod abstraction_figures;
+pub mod abstraction_selection;
 pub mod chaining_figures;
 pub mod chaining_trees;
 pub mod cst_initiation;

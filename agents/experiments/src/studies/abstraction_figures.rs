@@ -8,10 +8,11 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use super::Result;
+use crate::Context;
 use skillbus_dashboards::figures::{self, CURVES_SIZE, Corner, Curve, CurvePoint, LearningCurves};
 
-use super::abstraction::ConditionSummary;
+use super::abstraction_selection::ConditionSummary;
 
 fn curve(name: String, c: &ConditionSummary, confidence: bool) -> Curve {
     Curve {
