@@ -46,7 +46,7 @@ pub use compare::{WindowTest, compare_windows, read_condition};
 pub use error::HarnessError;
 pub use experiment_error::{Context, ExperimentError};
 pub use format::EpisodeRow;
-pub use output::{total_steps, window_summary, write_results};
+pub use output::{summary_lines, total_steps, window_summary, write_results};
 pub use progress::Progress;
 pub use read::{is_summary_csv, read_episodes, read_summary};
 pub use run::{

@@ -49,3 +49,19 @@ pub fn total_steps(result: &ExperimentResult) -> u64 {
         .map(|e| e.steps)
         .sum()
 }
+
+/// What an experiment prints after its runs: [`window_summary`] of every condition and the step
+/// rate over `elapsed` seconds.
+pub fn summary_lines(result: &ExperimentResult, episodes: usize, elapsed: f64) -> Vec<String> {
+    let mut lines: Vec<String> = result
+        .conditions
+        .iter()
+        .map(|c| window_summary(c, episodes))
+        .collect();
+    let steps = total_steps(result);
+    lines.push(format!(
+        "{steps} steps in {elapsed:.1} s: {:.0} steps/s (all threads, physics included)",
+        steps as f64 / elapsed
+    ));
+    lines
+}

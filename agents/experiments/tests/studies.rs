@@ -192,3 +192,44 @@ fn abstraction_accuracy_scores_every_condition_and_refuses_unknown_exclusions() 
     let err = abstraction_accuracy(&bad).unwrap_err().to_string();
     assert!(err.contains("no-such"), "{err}");
 }
+
+#[test]
+fn playroom_skill_writes_steps_and_step_tests_not_tests_csv() {
+    use skillbus_experiments::studies::playroom_skill::{
+        PlayroomSkillStudy, Which, playroom_skill,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let study = PlayroomSkillStudy {
+        playroom: skillbus_playroom::PlayroomConfig::default(),
+        target: "hand-ball".into(),
+        max_steps: 300,
+        samples: 3,
+        sample_max_steps: 400,
+        conditions: vec![Which::None, Which::Given, Which::SelectionOptimal],
+        harness: harness(2, 3),
+    };
+    let (files, lines) = playroom_skill(&study, dir.path()).unwrap();
+    for name in [
+        "none.csv",
+        "given.csv",
+        "steps-summary.csv",
+        "step-tests.csv",
+    ] {
+        assert!(files.contains(&dir.path().join(name)), "{name}: {files:?}");
+    }
+    assert!(!dir.path().join("tests.csv").exists());
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("given: learned in the correct abstraction in 2 of 2")),
+        "{lines:?}"
+    );
+    let unknown = PlayroomSkillStudy {
+        target: "no-such-target".into(),
+        ..study
+    };
+    let err = playroom_skill(&unknown, dir.path())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no-such-target"), "{err}");
+}

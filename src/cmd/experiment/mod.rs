@@ -8,7 +8,6 @@ mod cst_agents;
 mod flat;
 mod playroom;
 mod playroom_skill;
-mod steps;
 
 use std::path::PathBuf;
 

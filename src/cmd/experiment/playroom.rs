@@ -1,27 +1,13 @@
-//! `skillbus experiment playroom`: overall learning curves of the Playroom agents (seed
-//! Fig. 4.9), steps per episode, for agents given optimal option policies, agents given the
-//! correct abstraction, agents with no abstraction and agents using abstraction selection
-//! (in process), with Welch tests between them and every selection commitment/switch in
-//! `switches.csv`.
-//!
-//! The seed's figure has a dashed line at episode 5, the first episode in which selection may
-//! commit; the learning-curve figure has no marker, so `--select-after` (default 5) is stated
-//! in the title instead.
+//! `skillbus experiment playroom`: the flags of the Playroom agents' learning curves (seed
+//! Fig. 4.9); the study is `skillbus_experiments::studies::playroom`.
 
-use std::fmt::Write as _;
-use std::sync::Mutex;
-use std::time::Instant;
-
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::Args;
-use skillbus_bus::Env;
-use skillbus_experiments::{Condition, EpisodeRecord, RunContext, run_experiment};
-use skillbus_playroom::{OptionKind, PlayroomAgent, PlayroomError, Switch, local_sessions};
-use skillbus_sim::playroom::{Playroom, PlayroomOptions};
+use skillbus_experiments::studies::playroom::{PlayroomStudy, playroom as run};
+use skillbus_playroom::OptionKind;
 
 use super::super::playroom_args::{OptionsArg, PlayroomArgs};
-use super::steps::{write_step_tests, write_steps};
-use super::{HarnessArgs, write_results};
+use super::HarnessArgs;
 
 #[derive(Debug, Args)]
 pub struct PlayroomExperimentArgs {
@@ -40,107 +26,18 @@ pub struct PlayroomExperimentArgs {
 }
 
 pub fn playroom(a: PlayroomExperimentArgs) -> Result<()> {
-    if a.conditions.is_empty() {
-        bail!("no conditions to run");
+    let study = PlayroomStudy {
+        playroom: a.playroom.config(),
+        select_after: a.playroom.select_after,
+        kinds: a.conditions.iter().map(|&w| OptionKind::from(w)).collect(),
+        harness: a.harness.config(),
+    };
+    let (files, lines) = run(&study, &a.harness.out_dir())?;
+    for l in lines {
+        println!("{l}");
     }
-    let cfg = a.playroom.config();
-    let switches: Mutex<Vec<(usize, Switch)>> = Mutex::new(Vec::new());
-    let switches_ref = &switches;
-    let conditions: Vec<Condition<'_>> = a
-        .conditions
-        .iter()
-        .map(|&which| {
-            let kind = OptionKind::from(which);
-            Condition::from_fn(
-                kind.name(),
-                move |ctx: RunContext, emit: &mut dyn FnMut(EpisodeRecord)| {
-                    let mut env = Playroom::new(PlayroomOptions {
-                        seed: ctx.seed,
-                        max_steps: None,
-                    });
-                    let sessions = (kind == OptionKind::Selection).then(|| {
-                        local_sessions(env.spec().abstractions.clone(), cfg.selection.selector)
-                    });
-                    let mut agent = PlayroomAgent::new(env.spec(), kind, cfg, ctx.seed, sessions)?;
-                    for _ in 0..ctx.episodes {
-                        let report = agent.episode(&mut env, None)?;
-                        if !report.changes.switches.is_empty()
-                            && let Ok(mut all) = switches_ref.lock()
-                        {
-                            all.extend(report.changes.switches.into_iter().map(|s| (ctx.run, s)));
-                        }
-                        emit(report.record);
-                    }
-                    Ok::<(), PlayroomError>(())
-                },
-            )
-        })
-        .collect();
-    let started = Instant::now();
-    let result = run_experiment(&conditions, &a.harness.config())?;
-    drop(conditions);
-    let elapsed = started.elapsed().as_secs_f64();
-    let (dir, mut files) = write_results(&result, &a.harness, elapsed)?;
-    let title = format!(
-        "playroom (selection allowed from episode {})",
-        a.playroom.select_after
-    );
-    files.extend(write_steps(&result, &dir, &title)?);
-    let e = a.harness.episodes;
-    let windows = [0..5.min(e), 5.min(e)..10.min(e), e.saturating_sub(10)..e];
-    let pairs = [
-        ("selection", "none"),
-        ("given", "none"),
-        ("given", "selection"),
-        ("selection", "given"),
-        ("optimal", "given"),
-    ];
-    files.push(write_step_tests(&result, &pairs, &windows, &dir)?);
-    let mut all = switches.into_inner().unwrap_or_default();
-    all.sort_by_key(|(run, s)| (*run, s.episode));
-    files.push(write_switches(&all, &dir)?);
-    println!("wall time {elapsed:.1} s");
     for p in files {
         println!("wrote {}", p.display());
     }
     Ok(())
-}
-
-/// Every commitment and switch, and how many ended in the correct pair abstraction.
-fn write_switches(all: &[(usize, Switch)], dir: &std::path::Path) -> Result<std::path::PathBuf> {
-    let mut out =
-        String::from("run,episode,option,from,to,correct,confidence,trajectories,resumed\n");
-    for (run, s) in all {
-        let _ = writeln!(
-            out,
-            "{run},{},{},{},{},{},{},{},{}",
-            s.episode,
-            s.option,
-            s.from,
-            s.to,
-            s.to == s.option,
-            s.confidence,
-            s.trajectories,
-            s.resumed
-        );
-    }
-    let firsts: Vec<&Switch> = all
-        .iter()
-        .filter(|(_, s)| s.from == "differences")
-        .map(|(_, s)| s)
-        .collect();
-    if !firsts.is_empty() {
-        let correct = firsts.iter().filter(|s| s.to == s.option).count();
-        let mean_episode =
-            firsts.iter().map(|s| s.episode as f64).sum::<f64>() / firsts.len() as f64;
-        println!(
-            "selection: {} first commitments ({correct} to the correct abstraction, mean episode {:.1}), {} later switches",
-            firsts.len(),
-            mean_episode + 1.0,
-            all.len() - firsts.len()
-        );
-    }
-    let path = dir.join("switches.csv");
-    std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path)
 }

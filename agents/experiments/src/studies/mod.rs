@@ -14,7 +14,10 @@ pub mod pinball_chaining;
 pub mod pinball_cst;
 pub mod pinball_cst_agents;
 pub mod pinball_flat;
+pub mod playroom;
+pub mod playroom_skill;
 pub mod starts;
+pub mod steps;
 
 /// What a study returns.
 pub(crate) type Result<T> = std::result::Result<T, crate::ExperimentError>;

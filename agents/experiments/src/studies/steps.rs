@@ -6,11 +6,10 @@ use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use super::Result;
+use crate::Context;
+use crate::{ConditionResult, ExperimentResult, SummaryRow, summarize, welch, write_summary};
 use skillbus_dashboards::figures::{CURVES_SIZE, LearningCurves, save_png_and_svg};
-use skillbus_experiments::{
-    ConditionResult, ExperimentResult, SummaryRow, summarize, welch, write_summary,
-};
 
 /// Each run's mean steps over `window` (runs with no episode there left out).
 fn window_steps(c: &ConditionResult, window: &Range<usize>) -> Vec<f64> {
@@ -45,14 +44,16 @@ pub fn write_steps(result: &ExperimentResult, dir: &Path, title: &str) -> Result
     Ok(files)
 }
 
-/// Welch tests that condition `a` takes fewer steps than `b` over each window, printed and
-/// written to `step-tests.csv` (pairs with a missing condition, windows past the end are skipped).
+/// Welch tests that condition `a` takes fewer steps than `b` over each window, written to
+/// `step-tests.csv` (pairs with a missing condition, windows past the end are skipped); returns
+/// the file and one printable line per test.
 pub fn write_step_tests(
     result: &ExperimentResult,
     pairs: &[(&str, &str)],
     windows: &[Range<usize>],
     dir: &Path,
-) -> Result<PathBuf> {
+) -> Result<(PathBuf, Vec<String>)> {
+    let mut lines = Vec::new();
     let mut out =
         String::from("window,a,b,n_a,n_b,mean_steps_a,mean_steps_b,sd_a,sd_b,t,df,p_a_fewer\n");
     for &(a, b) in pairs {
@@ -67,7 +68,7 @@ pub fn write_step_tests(
             let (sx, sy) = (summarize(&x), summarize(&y));
             // P(b has more steps than a).
             let t = welch(&y, &x);
-            println!(
+            lines.push(format!(
                 "episodes {}-{}: {a} {:.0} (sd {:.0}) vs {b} {:.0} (sd {:.0}) steps: Welch t = {:.2}, df = {:.1}, one-sided p({a} fewer) = {:.2e}",
                 w.start + 1,
                 w.end,
@@ -78,7 +79,7 @@ pub fn write_step_tests(
                 t.t,
                 t.df,
                 t.p_greater
-            );
+            ));
             let _ = writeln!(
                 out,
                 "{}-{},{a},{b},{},{},{},{},{},{},{},{},{}",
@@ -98,5 +99,5 @@ pub fn write_step_tests(
     }
     let path = dir.join("step-tests.csv");
     std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path)
+    Ok((path, lines))
 }
