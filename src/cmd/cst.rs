@@ -1,23 +1,18 @@
 //! `skillbus cst segment FILE…`: CST in process on trajectories read from files, the tree
 //! printed and its skills written (CBOR and JSON).
 //!
-//! Trajectory files:
-//! * `*.cbor`: one `Trajectory` as `skillbus_bus::codec` writes it.
-//! * anything else is CSV with a header row: an `episode` column (rows of one episode are
-//!   consecutive and form one trajectory), either an `action` column (a discrete action index)
-//!   or `action_0`, `action_1`, … (the components of a continuous action), a `reward` column,
-//!   and every other column a state variable, in header order. One row per state; the last row
-//!   of an episode is its final state, whose action and reward are ignored (they may be empty).
+//! Trajectory files: `*.cbor` holds one `Trajectory` as `skillbus_wire::codec` writes it;
+//! anything else is CSV in the format of `skillbus_experiments::trajectory_csv`.
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use skillbus_bus::Name;
-use skillbus_bus::msg::{Abstraction, Action, EnvSpec, SegmentParams, SkillDef, Trajectory};
+use skillbus_bus::msg::{Abstraction, EnvSpec, SegmentParams, SkillDef, Trajectory};
 use skillbus_cst::{EnvShape, prepare};
+use skillbus_experiments::trajectory_csv;
 
 use super::BusArgs;
 
@@ -34,6 +29,7 @@ Trajectory files:
   *.cbor  one Trajectory, as skillbus_bus::codec writes it.
   other   CSV with a header row:
           episode             rows of one episode are consecutive and form one trajectory
+          t                   (optional) the step index, not a state variable
           action              a discrete action index, or
           action_0, action_1  the components of a continuous action
           reward              the reward of the step
@@ -207,154 +203,5 @@ fn read_trajectories(path: &Path) -> Result<Vec<Trajectory>> {
     let stem = path
         .file_stem()
         .map_or_else(|| "csv".to_owned(), |s| s.to_string_lossy().into_owned());
-    parse_csv(&text, &stem)
-}
-
-/// CSV trajectories (the module's format); trajectory ids are `{stem}-e{episode}`.
-pub fn parse_csv(text: &str, stem: &str) -> Result<Vec<Trajectory>> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let Some((_, header)) = lines.next() else {
-        bail!("empty CSV");
-    };
-    let cols: Vec<&str> = header.split(',').map(str::trim).collect();
-    let find = |name: &str| cols.iter().position(|c| *c == name);
-    let episode = find("episode").context("no `episode` column")?;
-    let reward = find("reward").context("no `reward` column")?;
-    let discrete = find("action");
-    let continuous: BTreeMap<usize, usize> = cols
-        .iter()
-        .enumerate()
-        .filter_map(|(i, c)| c.strip_prefix("action_")?.parse().ok().map(|k| (k, i)))
-        .collect();
-    if discrete.is_some() != continuous.is_empty() {
-        bail!("give either an `action` column or `action_0`, `action_1`, … columns");
-    }
-    if continuous.keys().copied().ne(0..continuous.len()) {
-        bail!(
-            "continuous action columns must be action_0 … action_{}",
-            continuous.len() - 1
-        );
-    }
-    let action_cols: Vec<usize> = discrete
-        .into_iter()
-        .chain(continuous.values().copied())
-        .collect();
-    let state_cols: Vec<usize> = (0..cols.len())
-        .filter(|i| *i != episode && *i != reward && !action_cols.contains(i))
-        .collect();
-    if state_cols.is_empty() {
-        bail!("no state columns");
-    }
-    let mut episodes: Vec<(String, Vec<Vec<String>>)> = Vec::new();
-    for (n, line) in lines {
-        let fields: Vec<String> = line.split(',').map(|f| f.trim().to_owned()).collect();
-        if fields.len() != cols.len() {
-            bail!(
-                "line {}: {} fields, the header has {}",
-                n + 1,
-                fields.len(),
-                cols.len()
-            );
-        }
-        match episodes.last_mut() {
-            Some((e, rows)) if *e == fields[episode] => rows.push(fields),
-            _ => episodes.push((fields[episode].clone(), vec![fields])),
-        }
-    }
-    let num = |f: &str, line: &str| -> Result<f64> {
-        f.parse::<f64>()
-            .with_context(|| format!("{line}: {f:?} is not a number"))
-    };
-    let mut out = Vec::new();
-    for (e, rows) in episodes {
-        let mut t = Trajectory {
-            id: format!("{stem}-e{e}"),
-            source: stem.to_owned(),
-            env: stem.to_owned(),
-            states: Vec::with_capacity(rows.len()),
-            actions: Vec::new(),
-            rewards: Vec::new(),
-            terminal: true,
-        };
-        for (k, row) in rows.iter().enumerate() {
-            let at = format!("episode {e} row {k}");
-            t.states.push(
-                state_cols
-                    .iter()
-                    .map(|&i| num(&row[i], &at))
-                    .collect::<Result<_>>()?,
-            );
-            if k + 1 == rows.len() {
-                break;
-            }
-            t.rewards.push(num(&row[reward], &at)?);
-            t.actions.push(match discrete {
-                Some(i) => Action::Discrete(
-                    row[i]
-                        .parse()
-                        .with_context(|| format!("{at}: action {:?} is not an index", row[i]))?,
-                ),
-                None => Action::Continuous(
-                    action_cols
-                        .iter()
-                        .map(|&i| num(&row[i], &at))
-                        .collect::<Result<_>>()?,
-                ),
-            });
-        }
-        t.validate().with_context(|| format!("episode {e}"))?;
-        out.push(t);
-    }
-    Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    #![allow(clippy::unwrap_used)]
-    use super::*;
-
-    #[test]
-    fn csv_episodes_become_trajectories() {
-        let text = "episode,x,y,action,reward\n0,0.1,0.2,1,-1\n0,0.3,0.4,0,-1\n0,0.5,0.6,,\n1,1,2,2,0.5\n1,3,4,,\n";
-        let ts = parse_csv(text, "demo").unwrap();
-        assert_eq!(ts.len(), 2);
-        assert_eq!(ts[0].id, "demo-e0");
-        assert_eq!(
-            ts[0].states,
-            vec![vec![0.1, 0.2], vec![0.3, 0.4], vec![0.5, 0.6]]
-        );
-        assert_eq!(
-            ts[0].actions,
-            vec![Action::Discrete(1), Action::Discrete(0)]
-        );
-        assert_eq!(ts[0].rewards, vec![-1.0, -1.0]);
-        assert_eq!(ts[1].states.len(), 2);
-        let c = parse_csv(
-            "episode,action_1,s,action_0,reward\n0,2,0.5,1,3\n0,,0.6,,\n",
-            "c",
-        )
-        .unwrap();
-        assert_eq!(c[0].actions, vec![Action::Continuous(vec![1.0, 2.0])]);
-        assert_eq!(c[0].states, vec![vec![0.5], vec![0.6]]);
-    }
-
-    #[test]
-    fn bad_csv_is_refused_with_the_line() {
-        assert!(
-            parse_csv("x,action,reward\n1,0,0\n", "a")
-                .unwrap_err()
-                .to_string()
-                .contains("episode")
-        );
-        let e = parse_csv("episode,x,action,reward\n0,abc,0,0\n0,1,,\n", "a").unwrap_err();
-        assert!(
-            format!("{e:#}").contains("\"abc\" is not a number"),
-            "{e:#}"
-        );
-        let e = parse_csv("episode,x,action,reward\n0,1,0\n", "a").unwrap_err();
-        assert!(e.to_string().contains("line 2"), "{e}");
-    }
+    Ok(trajectory_csv::parse(&text, &stem)?)
 }

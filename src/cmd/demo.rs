@@ -9,9 +9,10 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use skillbus_bus::codec;
-use skillbus_bus::msg::{Action, Geometry};
+use skillbus_bus::msg::Geometry;
 use skillbus_dashboards::figures::{Corner, TrajectoryFigure, save};
 use skillbus_demo::{DemoConfig, Demonstration, PinballDemonstrator, PlannerConfig};
+use skillbus_experiments::trajectory_csv;
 use skillbus_sim::pinball::PinballConfig;
 
 use super::sim::RulesArg;
@@ -109,7 +110,9 @@ fn pinball(a: &PinballDemoArgs) -> Result<()> {
             .with_context(|| format!("writing {}", path.display()))?;
         files.push(path);
     }
-    files.push(write(&a.out.join("trajectories.csv"), &steps_csv(&demos))?);
+    let trajectories: Vec<_> = demos.iter().map(|d| d.trajectory.clone()).collect();
+    let csv = trajectory_csv::write(&trajectories, &["x", "y", "xdot", "ydot"]);
+    files.push(write(&a.out.join("trajectories.csv"), &csv)?);
     files.push(write(
         &a.out.join("demos.csv"),
         &summary_csv(&demos, &walls),
@@ -130,28 +133,6 @@ fn pinball(a: &PinballDemoArgs) -> Result<()> {
 fn write(path: &Path, text: &str) -> Result<PathBuf> {
     fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     Ok(path.to_owned())
-}
-
-/// One row per step (`episode, t, x, y, xdot, ydot, action, reward`: the state the action was
-/// taken in), and per episode a last row with the final state and empty action and reward.
-fn steps_csv(demos: &[Demonstration]) -> String {
-    let mut s = String::from("episode,t,x,y,xdot,ydot,action,reward\n");
-    for (e, d) in demos.iter().enumerate() {
-        let tr = &d.trajectory;
-        for (t, state) in tr.states.iter().enumerate() {
-            let _ = write!(s, "{e},{t}");
-            for v in state {
-                let _ = write!(s, ",{v}");
-            }
-            match (tr.actions.get(t), tr.rewards.get(t)) {
-                (Some(Action::Discrete(a)), Some(r)) => {
-                    let _ = writeln!(s, ",{a},{r}");
-                }
-                _ => s.push_str(",,\n"),
-            }
-        }
-    }
-    s
 }
 
 fn summary_csv(demos: &[Demonstration], walls: &[f64]) -> String {

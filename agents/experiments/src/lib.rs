@@ -40,6 +40,7 @@ mod run;
 mod start;
 pub mod studies;
 pub mod tests_csv;
+pub mod trajectory_csv;
 mod write;
 
 pub use compare::{WindowTest, compare_windows, read_condition};

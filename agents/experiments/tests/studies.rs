@@ -233,3 +233,25 @@ fn playroom_skill_writes_steps_and_step_tests_not_tests_csv() {
         .to_string();
     assert!(err.contains("no-such-target"), "{err}");
 }
+
+#[test]
+fn the_demonstrations_csv_reads_back_as_the_cbor_demonstrations() {
+    use skillbus_experiments::trajectory_csv;
+    let dir = skillbus_fixtures::pinball_demos();
+    let text = std::fs::read_to_string(dir.join("trajectories.csv")).unwrap();
+    let from_csv = trajectory_csv::parse(&text, "demos").unwrap();
+    assert_eq!(from_csv.len(), 10);
+    for (e, t) in from_csv.iter().enumerate() {
+        // Episodes 2k and 2k + 1 are pair k: from start 0, then from start 1.
+        let name = format!("demo-s{}-{}.cbor", e % 2, e / 2);
+        let bytes = std::fs::read(dir.join(&name)).unwrap();
+        let cbor: skillbus_wire::msg::Trajectory =
+            skillbus_wire::codec::decode_unchecked(&bytes).unwrap();
+        assert_eq!(
+            t.states, cbor.states,
+            "{name}: `t` must not be read as a state"
+        );
+        assert_eq!(t.actions, cbor.actions, "{name}");
+        assert_eq!(t.rewards, cbor.rewards, "{name}");
+    }
+}
