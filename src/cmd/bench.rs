@@ -72,19 +72,6 @@ pub fn run(bus: &BusArgs, cmd: BenchCommand) -> Result<()> {
     }
 }
 
-fn sample_transition() -> Transition {
-    Transition {
-        episode: 12,
-        t: 345,
-        state: vec![0.2312, 0.8731, 0.4412, -0.9123],
-        action: Action::Discrete(2),
-        reward: -5.0,
-        next_state: vec![0.2342, 0.8701, 0.4392, -0.9077],
-        terminal: false,
-        truncated: false,
-    }
-}
-
 /// Opens the parent's private bus (ephemeral loopback port) and spawns a peer connected to it.
 struct Harness {
     bus: Bus,
@@ -141,7 +128,7 @@ impl Harness {
 
 fn bench_bus(_bus: &BusArgs, a: BusBenchArgs) -> Result<()> {
     let h = Harness::open()?;
-    let eq = codec::encode(&sample_transition())?.len();
+    let eq = codec::encode(&Transition::example())?.len();
     let rounds = a.rounds.max(1);
     println!(
         "bus throughput: {} messages per run, {rounds} interleaved runs each, publisher and subscriber \
@@ -325,7 +312,7 @@ fn peer(bus_args: &BusArgs, a: PeerArgs) -> Result<()> {
     let session = bus.session();
     match a.kind {
         PeerKind::Raw8 | PeerKind::RawEqual | PeerKind::Typed => {
-            let tr = sample_transition();
+            let tr = Transition::example();
             let len = if a.kind == PeerKind::Raw8 {
                 8
             } else {

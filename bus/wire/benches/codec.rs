@@ -4,7 +4,6 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use serde::{Serialize, de::DeserializeOwned};
-use skillbus_fixtures::transition;
 use skillbus_wire::msg::*;
 use std::hint::black_box;
 
@@ -111,7 +110,7 @@ fn bench_type<T: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(
 }
 
 fn codecs(c: &mut Criterion) {
-    bench_type(c, "transition", transition());
+    bench_type(c, "transition", Transition::example());
     bench_type(c, "skilldef", skill());
 }
 

@@ -133,7 +133,7 @@ impl PinballCst {
 }
 
 fn write(path: &Path, text: &str) -> Result<PathBuf> {
-    fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    super::write_text(path, text)?;
     Ok(path.to_owned())
 }
 

@@ -142,6 +142,21 @@ impl Transition {
     pub fn done(&self) -> bool {
         self.terminal || self.truncated
     }
+
+    /// A Pinball-shaped transition (state `x, y, xdot, ydot`, a discrete action): the payload
+    /// of the codec and bus benchmarks and of tests that need one of realistic size.
+    pub fn example() -> Transition {
+        Transition {
+            episode: 12,
+            t: 345,
+            state: vec![0.2312, 0.8731, 0.4412, -0.9123],
+            action: Action::Discrete(2),
+            reward: -5.0,
+            next_state: vec![0.2342, 0.8701, 0.4392, -0.9077],
+            terminal: false,
+            truncated: false,
+        }
+    }
 }
 
 /// A whole episode, column-wise: `states` has one more entry than `actions` and `rewards`.
