@@ -114,6 +114,7 @@ fn pinball_like() -> Geometry {
             ("ball".to_owned(), [0.2, 0.9], 0.02),
             ("target".to_owned(), [0.9, 0.2], 0.04),
         ],
+        ..Geometry::default()
     }
 }
 

@@ -443,6 +443,7 @@ impl PinballConfig {
                 ("ball".to_owned(), start, self.ball_radius),
                 ("target".to_owned(), self.target, self.target_radius),
             ],
+            ..Geometry::default()
         }
     }
 }

@@ -118,6 +118,7 @@ pub fn geometry_of(room: &Room) -> Geometry {
     Geometry {
         polygons: vec![],
         circles: objects.chain(effectors).collect(),
+        ..Geometry::default()
     }
 }
 

@@ -67,12 +67,35 @@ pub struct Polygon {
     pub points: Vec<[f64; 2]>,
 }
 
-/// 2-D geometry of an environment, for dashboards and recordings to draw.
+/// 2-D geometry of an environment, for dashboards and recordings to draw, and for controllers
+/// that localise features (the Red Room's).
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Geometry {
     pub polygons: Vec<Polygon>,
     /// Named circles (`ball`, `target`, …): name, centre, radius.
     pub circles: Vec<(String, [f64; 2], f64)>,
+    /// The drawing's frame `[x_min, y_min, x_max, y_max]`; `None` is the unit square.
+    #[serde(default)]
+    pub bounds: Option<[f64; 4]>,
+    /// Task features (objects on walls, door entrances) with their type and pose.
+    #[serde(default)]
+    pub features: Vec<Feature>,
+}
+
+/// A task feature of a room: a typed object on a wall (or a door's entrance), its centroid,
+/// the unit normal of its wall pointing into the room, and its centroid's height.
+///
+/// `kind` is what skills bind to: a skill learned on one room's `button` applies to every
+/// feature of kind `button` in another room (seed §6.1.2.2).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Feature {
+    /// Unique within the room, e.g. `button` or `button-2`.
+    pub name: String,
+    /// The object type, e.g. `button`, `handle`, `lever`, `switch`, `entrance`.
+    pub kind: String,
+    pub position: [f64; 2],
+    pub normal: [f64; 2],
+    pub height: f64,
 }
 
 /// What an environment declares about itself.

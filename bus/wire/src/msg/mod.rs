@@ -21,8 +21,8 @@ pub use cst::{
     TrajectorySegments,
 };
 pub use env::{
-    Action, ActionSpace, EnvSpec, Geometry, Observation, Polygon, Reset, StepRequest, Trajectory,
-    TrajectoryError, Transition, VarSpec,
+    Action, ActionSpace, EnvSpec, Feature, Geometry, Observation, Polygon, Reset, StepRequest,
+    Trajectory, TrajectoryError, Transition, VarSpec,
 };
 pub use library::{
     ApplicableList, ApplicableSkill, EnvEntry, EnvList, LibraryStats, LogEntry, LogPage, PutAck,
