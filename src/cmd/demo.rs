@@ -22,6 +22,30 @@ pub enum DemoCommand {
     /// Solution trajectories on a Pinball table from every start point, by a cross-entropy
     /// planner over the simulator (model-predictive, replanning every decision).
     Pinball(PinballDemoArgs),
+    /// A scripted sequence of the Red Room robot's innate controllers (seed §6.1), written as
+    /// the trajectory (CBOR + CSV with the controller of every step), controllers.csv and a
+    /// figure of the room with the path and the room's state changes.
+    Redroom(RedroomDemoArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RedroomDemoArgs {
+    /// A built-in task (1 or 2) or a room description file (TOML).
+    #[arg(long, default_value = "1")]
+    pub task: String,
+    /// Features to visit in order, comma-separated; each is manipulated by its type, and a
+    /// door's entrance is taken when a target lies behind it.
+    #[arg(long, value_delimiter = ',', default_value = "button,handle,switch")]
+    pub sequence: Vec<String>,
+    /// Seed of the start pose and of the episode's noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Multiplies the default sensor and actuation noise (0 for none).
+    #[arg(long, default_value_t = 1.0)]
+    pub noise: f64,
+    /// Output folder.
+    #[arg(long, default_value = "out/demo-redroom")]
+    pub out: PathBuf,
 }
 
 #[derive(Debug, Args)]
@@ -61,7 +85,22 @@ pub struct PinballDemoArgs {
 pub fn run(cmd: DemoCommand) -> Result<()> {
     match cmd {
         DemoCommand::Pinball(a) => pinball(&a),
+        DemoCommand::Redroom(a) => redroom(&a),
     }
+}
+
+fn redroom(a: &RedroomDemoArgs) -> Result<()> {
+    let room = skillbus_sim::redroom::load(&a.task)?;
+    let demo = skillbus_experiments::studies::redroom_demo::RedRoomDemo {
+        room,
+        sequence: a.sequence.clone(),
+        seed: a.seed,
+        noise: a.noise,
+    };
+    for line in demo.run(&a.out)?.lines {
+        println!("{line}");
+    }
+    Ok(())
 }
 
 fn pinball(a: &PinballDemoArgs) -> Result<()> {

@@ -15,6 +15,32 @@ pub enum SimCommand {
     Pinball(PinballArgs),
     /// The Continuous Playroom (seed §4.2), with its 17-abstraction library in the spec.
     Playroom(PlayroomArgs),
+    /// The Red Room (seed §6.1) on rapier2d: a differential-drive robot with one arm endpoint,
+    /// objects actuated by contact, ray-cast perception, and its abstraction library in the spec.
+    Redroom(RedroomArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RedroomArgs {
+    /// A built-in task (1 or 2) or a room description file (TOML; format in
+    /// sim/data/redroom/task1.toml).
+    #[arg(long, default_value = "1")]
+    pub task: String,
+    /// Name of the environment on the bus.
+    #[arg(long, default_value = "redroom")]
+    pub name: String,
+    /// Seed of the start RNG used by resets without a seed.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Multiplies the default sensor and actuation noise (0 for none).
+    #[arg(long, default_value_t = 1.0)]
+    pub noise: f64,
+    /// Control rate, Hz.
+    #[arg(long, default_value_t = 10.0)]
+    pub hz: f64,
+    /// Episode step cap (default: 30 simulated minutes).
+    #[arg(long)]
+    pub max_steps: Option<u64>,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -69,7 +95,30 @@ pub fn run(bus: &BusArgs, cmd: SimCommand) -> Result<()> {
     match cmd {
         SimCommand::Pinball(a) => pinball(bus, a),
         SimCommand::Playroom(a) => playroom(bus, a),
+        SimCommand::Redroom(a) => redroom(bus, a),
     }
+}
+
+fn redroom(bus_args: &BusArgs, a: RedroomArgs) -> Result<()> {
+    use skillbus_sim::redroom::{self, Noise, RedRoom, RedRoomOptions};
+    let name = Name::new("env", a.name.clone())?;
+    let room = redroom::load(&a.task)?;
+    if !(a.noise >= 0.0 && a.noise.is_finite()) || !(a.hz > 0.0 && a.hz.is_finite()) {
+        anyhow::bail!("--noise must be ≥ 0 and --hz > 0 (finite)");
+    }
+    let defaults = RedRoomOptions::default();
+    let what = format!("the Red Room ({})", room.name);
+    let env = RedRoom::new(
+        room,
+        RedRoomOptions {
+            seed: a.seed,
+            hz: a.hz,
+            noise: Noise::default().scaled(a.noise),
+            max_steps: a.max_steps.or(defaults.max_steps),
+            ..defaults
+        },
+    );
+    serve(bus_args, &name, env, &what)
 }
 
 fn pinball(bus_args: &BusArgs, a: PinballArgs) -> Result<()> {

@@ -1,5 +1,5 @@
 //! The navigation controller's step: reading the pose and the feature, the phase logic and the
-//! drive law (no QP), on a Red Room task-1 state.
+//! drive law (no QP), on a Red Room task-1 state; the time includes cloning a fresh controller.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skillbus_controllers::{Innate, RobotView};
@@ -17,9 +17,13 @@ fn navigate(c: &mut Criterion) {
     let Ok(view) = RobotView::from_spec(env.spec()) else {
         return;
     };
+    // A fresh controller each time (its clock would otherwise run out on the one state).
+    let proto = Innate::navigate("button");
     c.bench_function("controllers/navigate_step", |b| {
-        let mut nav = Innate::navigate("button");
-        b.iter(|| std::hint::black_box(nav.step(&view, &obs.state, 0.1)));
+        b.iter(|| {
+            let mut nav = proto.clone();
+            std::hint::black_box(nav.step(&view, &obs.state, 0.1))
+        })
     });
 }
 

@@ -1,6 +1,6 @@
 //! Trajectories over an environment's geometry: obstacles filled, named circles (ball, target),
 //! and the trajectory as polylines coloured by segment label (e.g. the option that produced
-//! each segment), with a legend of labels.
+//! each segment), with a legend of labels and labelled marks for events.
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -28,6 +28,8 @@ pub struct TrajectoryFigure {
     pub x_label: String,
     pub y_label: String,
     pub legend: Corner,
+    /// Labelled points drawn as a cross with their text (events such as a door opening).
+    pub marks: Vec<(String, [f64; 2])>,
 }
 
 impl TrajectoryFigure {
@@ -44,7 +46,15 @@ impl TrajectoryFigure {
             x_label: "x".to_owned(),
             y_label: "y".to_owned(),
             legend: Corner::UpperLeft,
+            marks: vec![],
         }
+    }
+
+    /// Sets the labelled marks.
+    #[must_use]
+    pub fn marks(mut self, marks: Vec<(String, [f64; 2])>) -> Self {
+        self.marks = marks;
+        self
     }
 
     /// Sets the title.
@@ -144,6 +154,22 @@ impl Figure for TrajectoryFigure {
             }
             chart
                 .draw_series(std::iter::once(Circle::new(first, 3, colour.filled())))
+                .map_err(draw_err)?;
+        }
+        for (text, p) in &self.marks {
+            if !(p[0].is_finite() && p[1].is_finite()) {
+                continue;
+            }
+            let at = view.map(*p);
+            chart
+                .draw_series(std::iter::once(Cross::new(at, 6, BLACK.stroke_width(2))))
+                .map_err(draw_err)?;
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    text.clone(),
+                    at,
+                    (FONT_FAMILY, 14).into_font().color(&BLACK),
+                )))
                 .map_err(draw_err)?;
         }
         if !labels.is_empty() {

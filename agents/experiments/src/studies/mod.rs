@@ -16,6 +16,7 @@ pub mod pinball_cst_agents;
 pub mod pinball_flat;
 pub mod playroom;
 pub mod playroom_skill;
+pub mod redroom_demo;
 pub mod starts;
 pub mod steps;
 
