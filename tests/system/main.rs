@@ -10,6 +10,7 @@ mod learners;
 mod library;
 mod mesh;
 mod presence;
+mod redroom;
 mod remote_env;
 mod support;
 mod up;
