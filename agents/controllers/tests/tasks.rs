@@ -31,6 +31,14 @@ fn check_solves(task: &str, sequence: &str, times: (f64, f64)) {
         solved.len()
     );
     let mean = solved.iter().map(|r| r.time(DT)).sum::<f64>() / solved.len() as f64;
+    let (lo, hi) = solved
+        .iter()
+        .map(|r| r.time(DT))
+        .fold((f64::INFINITY, 0.0f64), |(a, b), t| (a.min(t), b.max(t)));
+    println!(
+        "{task} `{sequence}`: {} of 200 solved, simulated time mean {mean:.1} s, range {lo:.1}–{hi:.1} s",
+        solved.len()
+    );
     assert!(
         mean > times.0 && mean < times.1,
         "{task}: mean time {mean:.1} s outside {times:?}"
