@@ -255,3 +255,51 @@ fn the_demonstrations_csv_reads_back_as_the_cbor_demonstrations() {
         assert_eq!(t.rewards, cbor.rewards, "{name}");
     }
 }
+
+#[test]
+fn redroom_demo_writes_the_trajectory_its_controllers_and_a_figure() {
+    use skillbus_experiments::studies::redroom_demo::RedRoomDemo;
+    use skillbus_wire::codec;
+    use skillbus_wire::msg::Trajectory;
+    let dir = tempfile::tempdir().unwrap();
+    let demo = RedRoomDemo {
+        room: skillbus_sim::redroom::builtin("task1").unwrap(),
+        sequence: ["button", "handle", "switch"].map(String::from).to_vec(),
+        seed: 4,
+        noise: 1.0,
+    };
+    let out = demo.run(dir.path()).unwrap();
+    assert!(out.run.solved, "{:?}", out.run.failure);
+    assert!(
+        out.seconds > 100.0 && out.seconds < 240.0,
+        "{}",
+        out.seconds
+    );
+    let bytes = std::fs::read(dir.path().join("trajectory.cbor")).unwrap();
+    let t: Trajectory = codec::decode_unchecked(&bytes).unwrap();
+    assert_eq!(t.actions.len(), out.run.steps.len());
+    assert!(t.terminal);
+    let csv = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
+    let header = csv.lines().next().unwrap();
+    assert!(header.starts_with("episode,t,x,y,heading"), "{header}");
+    assert!(header.ends_with("reward,controller,modality"), "{header}");
+    assert_eq!(csv.lines().count(), t.states.len() + 1);
+    assert!(csv.contains("\"navigate(button)\",wheels"));
+    let controllers = std::fs::read_to_string(dir.path().join("controllers.csv")).unwrap();
+    assert!(controllers.starts_with("controller,modality,first_step,steps,seconds,outcome\n"));
+    assert!(controllers.contains("\"endpoint(outwards, switch)\",endpoint,"));
+    assert!(controllers.trim_end().ends_with("episode-over"));
+    for f in ["redroom.png", "redroom.svg"] {
+        assert!(
+            std::fs::metadata(dir.path().join(f)).unwrap().len() > 1000,
+            "{f}"
+        );
+    }
+    // The same seed writes the same trajectory.
+    let again = tempfile::tempdir().unwrap();
+    demo.run(again.path()).unwrap();
+    assert_eq!(
+        bytes,
+        std::fs::read(again.path().join("trajectory.cbor")).unwrap()
+    );
+}
