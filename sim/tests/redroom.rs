@@ -188,7 +188,7 @@ fn spec_has_the_layout_the_abstraction_library_and_typed_features() {
         .iter()
         .map(|f| f.kind.as_str())
         .collect();
-    assert_eq!(kinds2, ["switch", "button", "lever", "button", "entrance"]);
+    assert_eq!(kinds2, ["switch", "button", "handle", "button", "entrance"]);
 }
 
 // ---- determinism ----

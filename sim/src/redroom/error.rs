@@ -57,7 +57,9 @@ pub enum RoomErrorKind {
         name: String,
     },
     /// An object type other than `button`, `switch`, `handle` or `lever`.
-    #[error("unknown object type `{0}`: expected `button`, `switch`, `handle` or `lever`")]
+    #[error(
+        "unknown object type `{0}`: expected `button`, `switch`, `handle` or `lever` (a handle)"
+    )]
     UnknownType(String),
     /// No object ends the episode.
     #[error("no object has `goal = true`, so no episode could end")]

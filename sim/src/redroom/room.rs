@@ -17,13 +17,14 @@ use super::error::{RoomError, RoomErrorKind};
 use super::robot::RobotModel;
 
 /// How an object is actuated (seed §6.1.2.1): buttons and switches by pushing the endpoint
-/// outwards into them, handles and levers by pulling it down while touching them.
+/// outwards into them, handles by pulling it down while touching them. A lever is a handle:
+/// the seed's two tasks share their object types (§6.1.2.2), so a room file's `lever` is read
+/// as `handle`, and a skill that pulls task 1's handle pulls task 2's lever.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObjectKind {
     Button,
     Switch,
     Handle,
-    Lever,
 }
 
 /// The endpoint motion that actuates an object.
@@ -36,26 +37,20 @@ pub enum Motion {
 }
 
 impl ObjectKind {
-    pub const ALL: [ObjectKind; 4] = [
-        ObjectKind::Button,
-        ObjectKind::Switch,
-        ObjectKind::Handle,
-        ObjectKind::Lever,
-    ];
+    pub const ALL: [ObjectKind; 3] = [ObjectKind::Button, ObjectKind::Switch, ObjectKind::Handle];
 
     pub fn name(self) -> &'static str {
         match self {
             ObjectKind::Button => "button",
             ObjectKind::Switch => "switch",
             ObjectKind::Handle => "handle",
-            ObjectKind::Lever => "lever",
         }
     }
 
     pub fn motion(self) -> Motion {
         match self {
             ObjectKind::Button | ObjectKind::Switch => Motion::Push,
-            ObjectKind::Handle | ObjectKind::Lever => Motion::PullDown,
+            ObjectKind::Handle => Motion::PullDown,
         }
     }
 
@@ -537,9 +532,14 @@ impl Builder<'_> {
             self.finite(&span, format!("object `{}`", o.name), &[o.at])?;
             let height = self.positive(&span, format!("object `{}` height", o.name), o.height)?;
             let width = self.positive(&span, format!("object `{}` width", o.name), o.width)?;
+            let type_name = if o.kind == "lever" {
+                "handle"
+            } else {
+                o.kind.as_str()
+            };
             let kind = ObjectKind::ALL
                 .into_iter()
-                .find(|k| k.name() == o.kind)
+                .find(|k| k.name() == type_name)
                 .ok_or_else(|| {
                     self.err(
                         Some(span.clone()),
