@@ -186,6 +186,7 @@ mod tests {
             actions: vec![Action::Discrete(0); len],
             rewards: vec![-1.0; len],
             terminal: true,
+            modes: vec![],
         }
     }
 

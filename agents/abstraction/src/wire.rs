@@ -298,6 +298,7 @@ mod tests {
             rewards: (0..6).map(|k| if k == 5 { 10.0 } else { -1.0 }).collect(),
             states,
             terminal: true,
+            modes: vec![],
         }
     }
 

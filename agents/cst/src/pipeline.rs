@@ -36,6 +36,8 @@ pub struct CstSetup {
     pub alignment_variance: Option<f64>,
     pub state_dim: usize,
     pub actions: ActionShape,
+    /// Per motor modality, the models its segments may use (from `SegmentParams::modalities`).
+    pub modalities: Vec<(String, Vec<usize>)>,
 }
 
 /// What the environment looks like, when no [`EnvSpec`] says it.
@@ -175,6 +177,22 @@ impl CstSetup {
         };
         // Validates the configuration once, here.
         Segmenter::new(models.clone(), segmenter.clone())?;
+        let mut modalities = Vec::with_capacity(params.modalities.len());
+        for m in &params.modalities {
+            let allowed: Vec<usize> = abstractions
+                .iter()
+                .enumerate()
+                .filter(|(_, a)| a.name.starts_with(&m.prefix))
+                .map(|(q, _)| q)
+                .collect();
+            if allowed.is_empty() {
+                return Err(CstError::Request(format!(
+                    "modality `{}`: no abstraction's name begins with `{}`",
+                    m.mode, m.prefix
+                )));
+            }
+            modalities.push((m.mode.clone(), allowed));
+        }
         Ok(CstSetup {
             models,
             abstractions,
@@ -187,6 +205,7 @@ impl CstSetup {
             alignment_variance: params.alignment_variance,
             state_dim: shape.state_dim,
             actions: shape.actions,
+            modalities,
         })
     }
 
@@ -293,10 +312,26 @@ impl TreeBuilder {
         let bias = self.bias()?;
         let mut seg = Segmenter::new(self.setup.models.clone(), self.setup.segmenter.clone())?;
         let targets = returns(&trajectory.rewards, self.setup.gamma);
-        for (state, &y) in trajectory.states.iter().zip(&targets) {
+        for (t, (state, &y)) in trajectory.states.iter().zip(&targets).enumerate() {
+            // State t is followed by action t (the last state by the last action's mode).
+            let mode = trajectory
+                .modes
+                .get(t.min(trajectory.modes.len().saturating_sub(1)))
+                .map(String::as_str);
+            let switched = t > 0
+                && mode != trajectory.modes.get(t - 1).map(String::as_str)
+                && t < trajectory.modes.len();
+            let models = mode.and_then(|m| {
+                self.setup
+                    .modalities
+                    .iter()
+                    .find(|(name, _)| mode_is(m, name))
+                    .map(|(_, q)| q.as_slice())
+            });
             let control = StepControl {
                 changepoint_log_bias: bias.as_ref().map_or(0.0, |b| b.log_density(state)),
-                ..StepControl::default()
+                force_changepoint: switched,
+                models,
             };
             seg.step_with(state, y, &control)?;
         }
@@ -306,6 +341,13 @@ impl TreeBuilder {
         self.chains.push(segments);
         self.nodes.push(nodes);
         Ok(self.chains.len() - 1)
+    }
+
+    /// Whether a trajectory's mode entry `step` is modality `name`: equal to it, or `name:` and a
+    /// piece label (so two runs of one modality apart can differ, and a changepoint separates them).
+    fn mode_is(step: &str, name: &str) -> bool {
+        step.strip_prefix(name)
+            .is_some_and(|rest| rest.is_empty() || rest.starts_with(':'))
     }
 
     /// Isotropic Gaussians at the first state of every segment but the first of each earlier
@@ -381,4 +423,11 @@ impl TreeBuilder {
             },
         })
     }
+}
+
+/// Whether a trajectory's mode entry `step` is modality `name`: equal to it, or `name:` and a
+/// piece label (so two runs of one modality apart can differ, and a changepoint separates them).
+fn mode_is(step: &str, name: &str) -> bool {
+    step.strip_prefix(name)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with(':'))
 }

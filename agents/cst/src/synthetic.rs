@@ -389,6 +389,7 @@ pub fn located_demonstration<R: Rng + ?Sized>(
         actions,
         rewards,
         terminal: true,
+        modes: vec![],
     };
     (trajectory, inst)
 }

@@ -112,6 +112,7 @@ pub fn parse(text: &str, stem: &str) -> Result<Vec<Trajectory>, CsvError> {
             actions: Vec::new(),
             rewards: Vec::new(),
             terminal: true,
+            modes: vec![],
         };
         for (k, (line, row)) in rows.iter().enumerate() {
             let line = *line;
@@ -231,6 +232,7 @@ mod tests {
             actions,
             rewards: vec![-1.0, 10.5],
             terminal: true,
+            modes: vec![],
         };
         for actions in [
             vec![Action::Discrete(3), Action::Discrete(0)],

@@ -176,6 +176,7 @@ impl Skill {
                 actions: Vec::new(),
                 rewards: Vec::new(),
                 terminal: false,
+                modes: vec![],
             });
         }
         self.action = a;

@@ -82,6 +82,7 @@ pub fn option_trajectory<R: Rng + ?Sized>(
         actions,
         rewards,
         terminal,
+        modes: vec![],
     }
 }
 

@@ -147,5 +147,6 @@ pub fn trajectory(id: &str, states: Vec<Vec<f64>>, rewards: Vec<f64>) -> Traject
         states,
         rewards,
         terminal: true,
+        modes: vec![],
     }
 }

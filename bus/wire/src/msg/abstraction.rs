@@ -251,6 +251,7 @@ mod tests {
                 actions: vec![Action::Discrete(2)],
                 rewards: vec![-1.0],
                 terminal: true,
+                modes: vec![],
             }],
             finish: false,
         }

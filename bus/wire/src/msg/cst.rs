@@ -66,6 +66,18 @@ pub struct SegmentParams {
     pub require_overlap: bool,
     /// Seed of the resampling draws.
     pub seed: u64,
+    /// Motor modalities (seed §5.4): steps whose trajectory `modes` entry is `mode` may only
+    /// start segments over the abstractions whose names begin with `prefix`. Whenever a
+    /// trajectory's mode changes, a changepoint is forced (with or without an entry here).
+    pub modalities: Vec<Modality>,
+}
+
+/// Which abstractions a motor modality's segments may use.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Modality {
+    pub mode: String,
+    /// An abstraction-name prefix, e.g. `torso-` for the wheels.
+    pub prefix: String,
 }
 
 impl Default for SegmentParams {
@@ -88,6 +100,7 @@ impl Default for SegmentParams {
             alignment_variance: Some(0.25),
             require_overlap: true,
             seed: 0,
+            modalities: vec![],
         }
     }
 }

@@ -194,6 +194,10 @@ pub struct Trajectory {
     pub rewards: Vec<f64>,
     /// The last state is absorbing.
     pub terminal: bool,
+    /// Per action, the motor modality that chose it (e.g. `wheels`, `endpoint`); empty when
+    /// not known. CST forces a changepoint wherever it changes (seed §5.4).
+    #[serde(default)]
+    pub modes: Vec<String>,
 }
 
 /// Why a [`Trajectory`] is malformed.
@@ -215,6 +219,8 @@ pub enum TrajectoryError {
     },
     #[error("state {0} has a non-finite value")]
     NonFinite(usize),
+    #[error("trajectory has {modes} modes for {actions} actions (need one per action, or none)")]
+    Modes { modes: usize, actions: usize },
 }
 
 impl Trajectory {
@@ -233,6 +239,7 @@ impl Trajectory {
             actions: steps.iter().map(|s| s.action.clone()).collect(),
             rewards: steps.iter().map(|s| s.reward).collect(),
             terminal: steps.last().is_some_and(|s| s.terminal),
+            modes: vec![],
         }
     }
 
@@ -244,6 +251,12 @@ impl Trajectory {
                 states: s,
                 actions: a,
                 rewards: r,
+            });
+        }
+        if !self.modes.is_empty() && self.modes.len() != a {
+            return Err(TrajectoryError::Modes {
+                modes: self.modes.len(),
+                actions: a,
             });
         }
         let expected = self.states[0].len();

@@ -17,8 +17,8 @@ pub use abstraction::{
     SelectionReply, SelectionRequest, SelectionSetup,
 };
 pub use cst::{
-    ModelLibrary, NoisePriorReading, SegmentInfo, SegmentParams, SegmentReply, SegmentRequest,
-    TrajectorySegments,
+    Modality, ModelLibrary, NoisePriorReading, SegmentInfo, SegmentParams, SegmentReply,
+    SegmentRequest, TrajectorySegments,
 };
 pub use env::{
     Action, ActionSpace, EnvSpec, Feature, Geometry, Observation, Polygon, Reset, StepRequest,
