@@ -1,6 +1,7 @@
 //! The Red Room: room files and their errors, the spec, determinism, physics sanity (walls
 //! and shut doors stop the robot, the endpoint stays within reach), the objects' rules, and
 //! refused actions.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use proptest::prelude::*;
 use skillbus_sim::redroom::{self, Noise, Pose, RedRoom, RedRoomOptions, Room, RoomErrorKind};

@@ -103,7 +103,7 @@ fn redroom(bus_args: &BusArgs, a: RedroomArgs) -> Result<()> {
     use skillbus_sim::redroom::{self, Noise, RedRoom, RedRoomOptions};
     let name = Name::new("env", a.name.clone())?;
     let room = redroom::load(&a.task)?;
-    if !(a.noise >= 0.0 && a.noise.is_finite()) || !(a.hz > 0.0 && a.hz.is_finite()) {
+    if !(a.noise >= 0.0 && a.noise.is_finite() && a.hz > 0.0 && a.hz.is_finite()) {
         anyhow::bail!("--noise must be ≥ 0 and --hz > 0 (finite)");
     }
     let defaults = RedRoomOptions::default();

@@ -1,6 +1,7 @@
 //! The Red Room over the bus: a `sim redroom` process driven by the innate controllers through
 //! `RemoteEnv` gives, for the same seed, the in-process episode to the bit; a malformed action
 //! is refused with a reason and the simulator keeps serving.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::time::Duration;
 

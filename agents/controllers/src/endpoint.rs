@@ -72,6 +72,9 @@ pub struct MoveEndpoint {
     pub target: EndpointTarget,
     /// The feature the position is relative to (unused when withdrawing).
     pub feature: Option<String>,
+    /// An explicit goal in the feature's frame (along its normal, along its wall, height above
+    /// its centroid: the endpoint variables of the state), overriding `target`'s position.
+    pub offset: Option<[f64; 3]>,
     best: f64,
     since_best: f64,
 }
@@ -81,8 +84,17 @@ impl MoveEndpoint {
         MoveEndpoint {
             target,
             feature,
+            offset: None,
             best: f64::INFINITY,
             since_best: 0.0,
+        }
+    }
+
+    /// Moves to `offset` in `feature`'s frame (the `{f}.endpoint_n/_t/_z` variables).
+    pub fn to_offset(feature: &str, offset: [f64; 3]) -> MoveEndpoint {
+        MoveEndpoint {
+            offset: Some(offset),
+            ..MoveEndpoint::new(EndpointTarget::Extended, Some(feature.to_owned()))
         }
     }
 
@@ -92,11 +104,16 @@ impl MoveEndpoint {
 
     /// The target in the torso's frame for the robot in `state`.
     pub fn goal(&self, view: &RobotView, state: &[f64]) -> Result<Vector3<f64>, Failure> {
-        if self.target == EndpointTarget::Withdrawn {
+        if self.target == EndpointTarget::Withdrawn && self.offset.is_none() {
             return Ok(Vector3::from(WITHDRAWN));
         }
         let name = self.feature.clone().unwrap_or_default();
         let f = view.feature(&name).ok_or(Failure::UnknownFeature(name))?;
+        if let Some([on, ot, oz]) = self.offset {
+            let p = f.position + f.normal * on + f.tangent() * ot;
+            let local = view.pose(state).to_local(p);
+            return Ok(Vector3::new(local.x, local.y, f.height + oz));
+        }
         // The robot's left when it faces the wall.
         let (n, left) = (f.normal, -f.tangent());
         let (out, along, up) = match self.target {

@@ -4,6 +4,7 @@
 use crate::endpoint::{EndpointTarget, MoveEndpoint};
 use crate::navigate::{Navigate, align_point};
 use crate::orient::Orient;
+use crate::replay::Replay;
 use crate::scan::Scan;
 use crate::status::{Failure, Modality, Status};
 use crate::view::RobotView;
@@ -19,6 +20,8 @@ pub enum Innate {
     },
     Navigate(Navigate),
     Endpoint(MoveEndpoint),
+    /// An acquired skill's policy.
+    Replay(Replay),
 }
 
 impl Innate {
@@ -47,6 +50,7 @@ impl Innate {
             Innate::Scan(_) => "scan".to_owned(),
             Innate::Orient { feature, .. } => format!("orient({feature})"),
             Innate::Navigate(n) => format!("navigate({})", n.target),
+            Innate::Replay(r) => format!("skill({})", r.name()),
             Innate::Endpoint(e) => match &e.feature {
                 Some(f) => format!("endpoint({}, {f})", e.target.name()),
                 None => format!("endpoint({})", e.target.name()),
@@ -59,7 +63,7 @@ impl Innate {
             Innate::Scan(_) => Modality::Scan,
             Innate::Orient { .. } => Modality::Orient,
             Innate::Navigate(_) => Modality::Wheels,
-            Innate::Endpoint(_) => Modality::Endpoint,
+            Innate::Endpoint(_) | Innate::Replay(_) => Modality::Endpoint,
         }
     }
 
@@ -83,6 +87,7 @@ impl Innate {
             }
             Innate::Navigate(n) => n.step(view, state, dt),
             Innate::Endpoint(e) => e.step(view, state, dt),
+            Innate::Replay(r) => r.step(view, state, dt),
         }
     }
 }

@@ -3,7 +3,8 @@
 //!
 //! * [`view`]: where the robot's variables are, read off the environment's spec;
 //! * [`drive`]: the base's control laws (turn on the spot, go to a point);
-//! * [`navigate`], [`orient`], [`scan`], [`endpoint`]: the controllers;
+//! * [`navigate`], [`orient`], [`scan`], [`endpoint`]: the controllers; [`replay`]: an
+//!   acquired skill's spline policy;
 //! * [`innate`]: them as one type with a name and a motor modality;
 //! * [`run`]: running controllers on any `Env` to completion, and scripted sequences.
 
@@ -12,6 +13,7 @@ pub mod endpoint;
 pub mod innate;
 pub mod navigate;
 pub mod orient;
+pub mod replay;
 pub mod run;
 pub mod scan;
 pub mod status;
@@ -21,6 +23,7 @@ mod watch;
 pub use endpoint::{EndpointTarget, MoveEndpoint};
 pub use innate::Innate;
 pub use navigate::Navigate;
+pub use replay::Replay;
 pub use run::{ControllerRun, Outcome, SequenceRun, StepRecord, run_controller, run_sequence};
 pub use status::{Command, Failure, Modality, Status};
 pub use view::{FeatureView, RobotView, ViewError};

@@ -1,5 +1,6 @@
 //! The innate controllers solve the seed's two Red Room tasks in the right order, from random
 //! starts, in simulated times like the seed's; a wrong order leaves the door shut.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use skillbus_controllers::{Failure, RobotView, SequenceRun, run_sequence};
 use skillbus_sim::redroom::{self, RedRoom, RedRoomOptions};

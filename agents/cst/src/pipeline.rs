@@ -343,13 +343,6 @@ impl TreeBuilder {
         Ok(self.chains.len() - 1)
     }
 
-    /// Whether a trajectory's mode entry `step` is modality `name`: equal to it, or `name:` and a
-    /// piece label (so two runs of one modality apart can differ, and a changepoint separates them).
-    fn mode_is(step: &str, name: &str) -> bool {
-        step.strip_prefix(name)
-            .is_some_and(|rest| rest.is_empty() || rest.starts_with(':'))
-    }
-
     /// Isotropic Gaussians at the first state of every segment but the first of each earlier
     /// chain, or none before the first chain (or without an alignment variance).
     fn bias(&self) -> Result<Option<AlignmentBias>, CstError> {

@@ -303,3 +303,84 @@ fn redroom_demo_writes_the_trajectory_its_controllers_and_a_figure() {
         std::fs::read(again.path().join("trajectory.cbor")).unwrap()
     );
 }
+
+#[test]
+fn redroom_learns_task_1_segments_its_solutions_and_transfers_skills_to_task_2() {
+    use skillbus_experiments::studies::redroom::{RedRoomStudy, seed_cst_params};
+    use skillbus_experiments::studies::redroom_output::write;
+    let study = RedRoomStudy {
+        task1: skillbus_sim::redroom::builtin("task1").unwrap(),
+        task2: skillbus_sim::redroom::builtin("task2").unwrap(),
+        runs: 2,
+        episodes: 6,
+        demos: 2,
+        seed: 3,
+        cst: seed_cst_params(),
+        threads: 2,
+    };
+    let result = study.run().unwrap();
+    for run in &result.runs {
+        assert!(
+            run.task1_minutes[0] > 2.5 * run.task1_minutes[5],
+            "{:?}",
+            run.task1_minutes
+        );
+        // Manipulation skills for each object type of task 1, from the first demonstration.
+        let mut kinds: Vec<&str> = run.skills.iter().map(|s| s.kind.as_str()).collect();
+        kinds.dedup();
+        for k in ["button", "handle", "switch"] {
+            assert!(kinds.contains(&k), "{kinds:?}");
+        }
+        // Each demonstration: manipulation segments over the endpoint abstraction of the
+        // object manipulated, in the solution's order; navigation over torso abstractions.
+        for rows in &run.segmentations {
+            let mut manipulated: Vec<&str> = rows
+                .iter()
+                .filter_map(|r| r.abstraction.strip_prefix("endpoint-"))
+                .collect();
+            manipulated.dedup();
+            assert_eq!(manipulated, ["button", "handle", "switch"], "{rows:?}");
+            assert!(
+                rows.iter().any(|r| r.abstraction == "torso-entrance"),
+                "{rows:?}"
+            );
+            for r in rows {
+                let navigation = r.description.starts_with("navigate(");
+                assert_eq!(navigation, r.abstraction.starts_with("torso-"), "{r:?}");
+            }
+        }
+        assert!(
+            run.task2_skills < 0.75 * run.task2_innate,
+            "{} vs {}",
+            run.task2_skills,
+            run.task2_innate
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let geometry = {
+        use skillbus_wire::Env;
+        skillbus_sim::redroom::RedRoom::new(study.task1.clone(), Default::default())
+            .spec()
+            .geometry
+            .clone()
+            .unwrap()
+    };
+    let (files, lines) = write(&result, geometry, dir.path()).unwrap();
+    assert_eq!(files.len(), 12);
+    let skills = std::fs::read_to_string(dir.path().join("skills.csv")).unwrap();
+    assert!(
+        skills
+            .starts_with("run,demo,letter,abstraction,description,start,end\n0,0,a,torso-button,")
+    );
+    let test = std::fs::read_to_string(dir.path().join("task2-test.csv")).unwrap();
+    assert!(test.contains(",false\n"), "{test}");
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.starts_with("task 2, first completion: innate"))
+    );
+    // The same seeds give the same result.
+    let again = study.run().unwrap();
+    assert_eq!(again.runs[1].task1_minutes, result.runs[1].task1_minutes);
+    assert_eq!(again.runs[1].task2_skills, result.runs[1].task2_skills);
+}

@@ -19,6 +19,9 @@ pub struct PlannerConfig {
     pub alpha: f64,
     /// Start basic manipulation actions at [`MANIPULATION_PRIOR`] (when skills are given).
     pub prefer_skills: bool,
+    /// The value of a pair never tried: 0 explores optimistically (seed §6.1.1); a large
+    /// negative value exploits the model only (to demonstrate the learned solution).
+    pub untried: f64,
     /// Value iteration stops when no value moves by more than this (seconds) …
     pub tolerance: f64,
     /// … or after this many sweeps.
@@ -30,6 +33,7 @@ impl Default for PlannerConfig {
         PlannerConfig {
             alpha: 0.1,
             prefer_skills: false,
+            untried: 0.0,
             tolerance: 1e-6,
             max_sweeps: 2000,
         }
@@ -63,6 +67,17 @@ impl Planner {
         &self.model
     }
 
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// Changes the settings (the model and values are kept; replans).
+    pub fn set_config(&mut self, config: PlannerConfig) {
+        self.model.alpha = config.alpha;
+        self.config = config;
+        self.plan();
+    }
+
     /// Tells the planner which actions `s` offers (what the last scan saw, the endpoint moves,
     /// the skills that apply); the latest call wins.
     pub fn offer(&mut self, s: TaskState, actions: Vec<TaskAction>) {
@@ -75,9 +90,9 @@ impl Planner {
     /// The prior value of a pair never tried.
     fn prior(&self, a: TaskAction) -> f64 {
         if self.config.prefer_skills && a.is_manipulation() {
-            MANIPULATION_PRIOR
+            MANIPULATION_PRIOR.min(self.config.untried)
         } else {
-            0.0
+            self.config.untried
         }
     }
 
@@ -147,5 +162,75 @@ impl Planner {
             }
         }
         self.config.max_sweeps
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::state::Position;
+    use skillbus_controllers::EndpointTarget;
+
+    fn s(bits: u32) -> TaskState {
+        TaskState {
+            bits,
+            position: Position::Free,
+            endpoint: EndpointTarget::Withdrawn,
+        }
+    }
+
+    #[test]
+    fn untried_pairs_are_optimistic_and_dp_finds_the_cheaper_known_path() {
+        let mut p = Planner::new(PlannerConfig::default());
+        let (a, b) = (TaskAction::Navigate(0), TaskAction::Navigate(1));
+        p.offer(s(0), vec![a, b]);
+        // Both untried: the first wins the tie.
+        assert_eq!(p.choose(&s(0)), Some(a));
+        // a: 10 s to the goal. b is still untried, so worth 0: tried next.
+        p.update(s(0), a, None, 10.0);
+        assert_eq!(p.choose(&s(0)), Some(b));
+        // b: 2 s to a state whose only action reaches the goal in 3 s: 5 s in all.
+        p.offer(s(1), vec![a]);
+        p.update(s(1), a, None, 3.0);
+        p.update(s(0), b, Some(s(1)), 2.0);
+        assert_eq!(p.choose(&s(0)), Some(b));
+        assert!((p.value(&s(0)) + 5.0).abs() < 1e-9);
+        assert!((p.q(&s(0), &a) + 10.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn durations_move_by_alpha_and_probabilities_follow_the_counts() {
+        let mut p = Planner::new(PlannerConfig::default());
+        let a = TaskAction::Navigate(0);
+        p.offer(s(0), vec![a]);
+        p.update(s(0), a, Some(s(1)), 10.0);
+        p.update(s(0), a, None, 20.0);
+        let o = p.model().get(&s(0), &a).unwrap();
+        assert!((o.seconds - 11.0).abs() < 1e-12, "{}", o.seconds);
+        assert_eq!((o.count, o.terminal), (2, 1));
+        let total: f64 = o.probabilities().map(|(_, q)| q).sum();
+        assert!((total - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn with_skills_basic_manipulation_starts_at_three_hours() {
+        let config = PlannerConfig {
+            prefer_skills: true,
+            ..PlannerConfig::default()
+        };
+        let mut p = Planner::new(config);
+        let push = TaskAction::endpoint(EndpointTarget::Outwards);
+        let withdraw = TaskAction::endpoint(EndpointTarget::Withdrawn);
+        let skill = TaskAction::Skill(0);
+        p.offer(s(0), vec![push, withdraw, skill]);
+        assert_eq!(p.q(&s(0), &push), MANIPULATION_PRIOR);
+        assert_eq!(p.q(&s(0), &withdraw), 0.0);
+        assert_eq!(p.q(&s(0), &skill), 0.0);
+        // A skill that keeps failing (back to where it started) ends up below the innate move.
+        p.offer(s(0), vec![push, skill]);
+        for _ in 0..3 {
+            p.update(s(0), skill, Some(s(0)), 5.0);
+        }
+        assert_eq!(p.choose(&s(0)), Some(push));
     }
 }

@@ -33,7 +33,12 @@ pub enum TaskAction {
 
 impl TaskAction {
     pub fn endpoint(t: EndpointTarget) -> TaskAction {
-        TaskAction::Endpoint(EndpointTarget::ALL.iter().position(|e| *e == t).unwrap_or(0) as u8)
+        TaskAction::Endpoint(
+            EndpointTarget::ALL
+                .iter()
+                .position(|e| *e == t)
+                .unwrap_or(0) as u8,
+        )
     }
 
     /// The endpoint target of an `Endpoint` action.
@@ -53,13 +58,13 @@ impl TaskAction {
 }
 
 /// Endpoint moves available from `from` (seed §6.1.2.1): from withdrawn only extending; from
-/// extended any of the five moves or withdrawing; from a moved position back to extended or
-/// withdrawn.
+/// extended any of the five moves or withdrawing; from a moved position withdrawing or back to
+/// extended. The order breaks ties between equal values.
 pub fn endpoint_moves(from: EndpointTarget) -> Vec<EndpointTarget> {
     use EndpointTarget::*;
     match from {
         Withdrawn => vec![Extended],
         Extended => vec![Left, Right, Up, Down, Outwards, Withdrawn],
-        Left | Right | Up | Down | Outwards => vec![Extended, Withdrawn],
+        Left | Right | Up | Down | Outwards => vec![Withdrawn, Extended],
     }
 }

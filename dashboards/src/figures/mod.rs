@@ -22,6 +22,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod boxplot;
 mod colormap;
 mod curves;
 mod error;
@@ -34,6 +35,7 @@ mod palette;
 mod ticks;
 mod trajectory;
 
+pub use boxplot::BoxPlot;
 pub use colormap::viridis;
 pub use curves::{Curve, CurvePoint, LearningCurves};
 pub use error::FigureError;

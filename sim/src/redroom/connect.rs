@@ -37,7 +37,7 @@ pub fn door_separates(room: &Room, d: usize, radius: f64) -> bool {
         let i = ((p.x - x0) / CELL).round();
         let j = ((p.y - y0) / CELL).round();
         (i >= 0.0 && j >= 0.0 && (i as usize) < nx && (j as usize) < ny)
-            .then(|| (i as usize, j as usize))
+            .then_some((i as usize, j as usize))
     };
     let (Some(start), Some(goal)) = (cell_of(a), cell_of(b)) else {
         // One side lies outside every wall: the door opens onto the outside.

@@ -199,7 +199,7 @@ impl RedRoom {
     /// the episode's noise.
     pub fn reset_to(&mut self, pose: Pose, seed: u64) -> Observation {
         let episode = self.clock.begin();
-        self.episode_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EED_0F_4ED_400Du64);
+        self.episode_rng = ChaCha8Rng::seed_from_u64(seed ^ 0x0005_EED0_F4ED_400D_u64);
         self.world = World::new(
             &self.room,
             self.options.robot,

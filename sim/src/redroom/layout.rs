@@ -164,7 +164,7 @@ pub fn abstraction_library(room: &Room, model: &RobotModel) -> Vec<Abstraction> 
                     features: idx.iter().map(|&i| StateFeature::Var(i as u32)).collect(),
                     bounds: idx.iter().map(|&i| (vars[i].low, vars[i].high)).collect(),
                     actions: None,
-                    fourier: fourier.clone(),
+                    fourier,
                 }
             })
         })

@@ -8,6 +8,7 @@ mod cst_agents;
 mod flat;
 mod playroom;
 mod playroom_skill;
+mod redroom;
 
 use std::path::PathBuf;
 
@@ -35,6 +36,9 @@ pub enum ExperimentCommand {
     PlayroomSkill(playroom_skill::PlayroomSkillArgs),
     /// Overall Playroom learning curves of the four option kinds (seed Fig. 4.9).
     Playroom(Box<playroom::PlayroomExperimentArgs>),
+    /// The Red Room (seed §6.2): learn task 1 with innate controllers, extract skills from its
+    /// solutions with CST, first-complete task 2 with and without them (Fig. 6.4–6.6, Table 6.1).
+    Redroom(Box<redroom::RedroomArgs>),
     /// CST on the Pinball demonstration pairs (seed §5.3.1): segmentation with the alignment
     /// bias, merging into skill trees, seed Fig. 5.7.
     PinballCst(cst::PinballCstArgs),
@@ -117,6 +121,7 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
         ExperimentCommand::AbstractionConfidence(a) => abstraction::abstraction_confidence(a),
         ExperimentCommand::PlayroomSkill(a) => playroom_skill::playroom_skill(a),
         ExperimentCommand::Playroom(a) => playroom::playroom(*a),
+        ExperimentCommand::Redroom(a) => redroom::redroom(*a),
         ExperimentCommand::PinballCst(a) => cst::pinball_cst(a),
         ExperimentCommand::PinballCstAgents(a) => cst_agents::pinball_cst_agents(*a),
     }

@@ -16,7 +16,9 @@ pub mod pinball_cst_agents;
 pub mod pinball_flat;
 pub mod playroom;
 pub mod playroom_skill;
+pub mod redroom;
 pub mod redroom_demo;
+pub mod redroom_output;
 pub mod starts;
 pub mod steps;
 

@@ -1,0 +1,315 @@
+//! What `experiment redroom` writes, and the lines it prints.
+//!
+//! * `task1-episodes.csv`: `run,episode,minutes` — simulated minutes of each learning episode
+//!   of task 1 (episodes from 0);
+//! * `task1-summary.csv`: `episode,n,mean,sd,ci95` over the runs; `task1.png`/`.svg`: Fig. 6.4;
+//! * `sequences.csv`: `run,decisions,sequence` — the last learning episode's task-level
+//!   decisions, space-separated;
+//! * `skills.csv`: `run,demo,letter,abstraction,description,start,end` — each demonstration's
+//!   segments (Table 6.1): the abstraction CST chose, the controllers the segment covers (with
+//!   the share of each), and its steps among the demonstration's segmented steps;
+//! * `segments.png`/`.svg`: Fig. 6.5, run 0's first demonstration coloured by skill;
+//! * `task2.csv`: `run,condition,minutes` — simulated minutes to the first completion of task 2
+//!   with `innate` controllers only or with acquired `skills`; `task2.png`/`.svg`: Fig. 6.6;
+//! * `task2-test.csv`: `a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,ratio,t,df,p_two_sided,overlap` —
+//!   Welch's two-sided test of innate (a) against skills (b), the ratio of the means b/a, and
+//!   whether the two samples' ranges overlap.
+
+use std::path::{Path, PathBuf};
+
+use skillbus_dashboards::figures::{
+    BoxPlot, Corner, Curve, CurvePoint, LearningCurves, TrajectoryFigure, save_png_and_svg,
+};
+use skillbus_stats::summarize;
+
+use super::redroom::RedRoomResult;
+use super::{Result, write_text};
+use crate::{Context, ExperimentError};
+
+fn csv_text(rows: impl IntoIterator<Item = Vec<String>>, what: &str) -> Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for row in rows {
+        w.write_record(&row)
+            .with_context(|| format!("writing {what}"))?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| ExperimentError::Invalid(e.to_string()))?;
+    String::from_utf8(bytes).map_err(|e| ExperimentError::Invalid(e.to_string()))
+}
+
+fn header(names: &[&str]) -> Vec<String> {
+    names.iter().map(|s| (*s).to_owned()).collect()
+}
+
+/// Whether the ranges of `a` and `b` overlap.
+fn overlap(a: &[f64], b: &[f64]) -> bool {
+    let range = |v: &[f64]| {
+        v.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            })
+    };
+    let ((a0, a1), (b0, b1)) = (range(a), range(b));
+    a0 <= b1 && b0 <= a1
+}
+
+/// Writes every file into `dir`; returns the files and the lines to print.
+///
+/// # Errors
+/// A file or figure cannot be written.
+pub fn write(
+    result: &RedRoomResult,
+    geometry: skillbus_wire::msg::Geometry,
+    dir: &Path,
+) -> Result<(Vec<PathBuf>, Vec<String>)> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    let mut files = Vec::new();
+    let mut put = |name: &str, text: String| -> Result<()> {
+        let path = dir.join(name);
+        write_text(&path, &text)?;
+        files.push(path);
+        Ok(())
+    };
+    let runs = &result.runs;
+    let episodes = runs.first().map_or(0, |r| r.task1_minutes.len());
+
+    put(
+        "task1-episodes.csv",
+        csv_text(
+            std::iter::once(header(&["run", "episode", "minutes"])).chain(
+                runs.iter().enumerate().flat_map(|(r, run)| {
+                    run.task1_minutes
+                        .iter()
+                        .enumerate()
+                        .map(move |(e, m)| vec![r.to_string(), e.to_string(), m.to_string()])
+                }),
+            ),
+            "task1-episodes.csv",
+        )?,
+    )?;
+    let per_episode: Vec<_> = (0..episodes)
+        .map(|e| summarize(&runs.iter().map(|r| r.task1_minutes[e]).collect::<Vec<_>>()))
+        .collect();
+    put(
+        "task1-summary.csv",
+        csv_text(
+            std::iter::once(header(&["episode", "n", "mean", "sd", "ci95"])).chain(
+                per_episode.iter().enumerate().map(|(e, s)| {
+                    vec![
+                        e.to_string(),
+                        s.n.to_string(),
+                        s.mean.to_string(),
+                        s.sd.to_string(),
+                        s.ci95.to_string(),
+                    ]
+                }),
+            ),
+            "task1-summary.csv",
+        )?,
+    )?;
+    put(
+        "sequences.csv",
+        csv_text(
+            std::iter::once(header(&["run", "decisions", "sequence"])).chain(
+                runs.iter().enumerate().map(|(r, run)| {
+                    vec![
+                        r.to_string(),
+                        run.final_sequence.len().to_string(),
+                        run.final_sequence.join(" "),
+                    ]
+                }),
+            ),
+            "sequences.csv",
+        )?,
+    )?;
+    put(
+        "skills.csv",
+        csv_text(
+            std::iter::once(header(&[
+                "run",
+                "demo",
+                "letter",
+                "abstraction",
+                "description",
+                "start",
+                "end",
+            ]))
+            .chain(runs.iter().enumerate().flat_map(|(r, run)| {
+                run.segmentations
+                    .iter()
+                    .enumerate()
+                    .flat_map(move |(d, rows)| {
+                        rows.iter().map(move |row| {
+                            vec![
+                                r.to_string(),
+                                d.to_string(),
+                                row.letter.to_string(),
+                                row.abstraction.clone(),
+                                row.description.clone(),
+                                row.start.to_string(),
+                                row.end.to_string(),
+                            ]
+                        })
+                    })
+            })),
+            "skills.csv",
+        )?,
+    )?;
+    let innate: Vec<f64> = runs.iter().map(|r| r.task2_innate).collect();
+    let skills: Vec<f64> = runs.iter().map(|r| r.task2_skills).collect();
+    put(
+        "task2.csv",
+        csv_text(
+            std::iter::once(header(&["run", "condition", "minutes"])).chain(
+                runs.iter().enumerate().flat_map(|(r, run)| {
+                    [
+                        vec![r.to_string(), "innate".into(), run.task2_innate.to_string()],
+                        vec![r.to_string(), "skills".into(), run.task2_skills.to_string()],
+                    ]
+                }),
+            ),
+            "task2.csv",
+        )?,
+    )?;
+    let (a, b) = (summarize(&innate), summarize(&skills));
+    let t = &result.test;
+    let overlaps = overlap(&innate, &skills);
+    put(
+        "task2-test.csv",
+        csv_text(
+            [
+                header(&[
+                    "a",
+                    "b",
+                    "n_a",
+                    "n_b",
+                    "mean_a",
+                    "mean_b",
+                    "sd_a",
+                    "sd_b",
+                    "ratio",
+                    "t",
+                    "df",
+                    "p_two_sided",
+                    "overlap",
+                ]),
+                vec![
+                    "innate".into(),
+                    "skills".into(),
+                    a.n.to_string(),
+                    b.n.to_string(),
+                    a.mean.to_string(),
+                    b.mean.to_string(),
+                    a.sd.to_string(),
+                    b.sd.to_string(),
+                    (b.mean / a.mean).to_string(),
+                    t.t.to_string(),
+                    t.df.to_string(),
+                    t.p_two_sided.to_string(),
+                    overlaps.to_string(),
+                ],
+            ],
+            "task2-test.csv",
+        )?,
+    )?;
+
+    // Figures.
+    let curve = |name: &str, values: Vec<(f64, f64, f64)>| Curve {
+        name: name.to_owned(),
+        points: values
+            .into_iter()
+            .map(|(episode, mean, ci)| CurvePoint { episode, mean, ci })
+            .collect(),
+    };
+    let mut curves = vec![curve(
+        "mean (95 % CI)",
+        per_episode
+            .iter()
+            .enumerate()
+            .map(|(e, s)| ((e + 1) as f64, s.mean, s.ci95))
+            .collect(),
+    )];
+    for (r, run) in runs.iter().enumerate().take(8) {
+        curves.push(curve(
+            &format!("run {r}"),
+            run.task1_minutes
+                .iter()
+                .enumerate()
+                .map(|(e, m)| ((e + 1) as f64, *m, f64::NAN))
+                .collect(),
+        ));
+    }
+    let fig = LearningCurves {
+        title: Some("Red Room task 1: learning with innate controllers (Fig. 6.4)".into()),
+        x_label: "episode".into(),
+        y_label: "minutes (simulated)".into(),
+        legend: Corner::UpperRight,
+        curves,
+    };
+    files.extend(save_png_and_svg(&fig, dir.join("task1"), (1000, 650))?);
+    if let Some(run) = runs.first() {
+        let [x0, y0, x1, y1] = geometry.bounds.unwrap_or([0.0, 0.0, 1.0, 1.0]);
+        let fig = TrajectoryFigure::new(geometry, run.segmented_path.clone())
+            .title("A task-1 solution segmented into skills (Fig. 6.5)")
+            .ranges((x0 - 0.1, x1 + 0.1), (y0 - 0.1, y1 + 0.1))
+            .y_down(false)
+            .legend(Corner::LowerRight);
+        files.extend(save_png_and_svg(&fig, dir.join("segments"), (1000, 700))?);
+    }
+    let fig = BoxPlot::new(
+        "minutes to first completion (simulated)",
+        vec![
+            ("innate controllers".into(), innate.clone()),
+            ("acquired skills".into(), skills.clone()),
+        ],
+    )
+    .title("Red Room task 2: first completion (Fig. 6.6)");
+    files.extend(save_png_and_svg(&fig, dir.join("task2"), (800, 650))?);
+
+    // Lines.
+    let mut lines = Vec::new();
+    if let (Some(first), Some(last)) = (per_episode.first(), per_episode.last()) {
+        lines.push(format!(
+            "task 1: episode 1 {:.1} min, episode {episodes} {:.1} min (mean of {} runs); demonstrations {:.1} min",
+            first.mean,
+            last.mean,
+            runs.len(),
+            summarize(&runs.iter().flat_map(|r| r.demo_minutes.clone()).collect::<Vec<_>>()).mean
+        ));
+    }
+    let reference: Vec<&str> = runs
+        .first()
+        .and_then(|r| r.segmentations.first())
+        .map(|rows| rows.iter().map(|x| x.abstraction.as_str()).collect())
+        .unwrap_or_default();
+    let (mut same, mut total) = (0, 0);
+    for run in runs {
+        for rows in &run.segmentations {
+            total += 1;
+            let seq: Vec<&str> = rows.iter().map(|x| x.abstraction.as_str()).collect();
+            same += usize::from(seq == reference);
+        }
+    }
+    lines.push(format!(
+        "CST: run 0's first demonstration has {} skills ({}); {same} of {total} demonstrations segment into that same sequence",
+        reference.len(),
+        reference.join(", ")
+    ));
+    lines.push(format!(
+        "task 2, first completion: innate {:.1} ± {:.1} min, skills {:.1} ± {:.1} min; ratio {:.2}; Welch t = {:.2}, df = {:.1}, p = {:.2e} (two-sided); ranges {}",
+        a.mean,
+        a.sd,
+        b.mean,
+        b.sd,
+        b.mean / a.mean,
+        t.t,
+        t.df,
+        t.p_two_sided,
+        if overlaps { "overlap" } else { "do not overlap" }
+    ));
+    for f in &files {
+        lines.push(format!("wrote {}", f.display()));
+    }
+    Ok((files, lines))
+}
