@@ -63,6 +63,7 @@ impl ChainingAgent {
                 ),
             },
             created_ms,
+            replay: None,
         })
     }
 }

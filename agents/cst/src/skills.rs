@@ -223,6 +223,7 @@ fn skill_def(
             ),
         },
         created_ms: config.created_ms,
+        replay: None,
     })
 }
 

@@ -10,10 +10,10 @@ use crate::LibraryError;
 /// The `versions` columns [`record_from_row`] reads, in order, prefixed by `v.`.
 pub const VERSION_COLUMNS: &str = "v.skill, v.version, v.name, v.env, v.abstraction, v.parent, \
      v.tags, v.agent, v.trajectories, v.note, v.created_ms, v.stored_ms, v.abstraction_def, \
-     v.policy, v.initiation, v.termination";
+     v.policy, v.initiation, v.termination, v.replay";
 
 /// Number of columns in [`VERSION_COLUMNS`].
-pub const VERSION_COLUMN_COUNT: usize = 16;
+pub const VERSION_COLUMN_COUNT: usize = 17;
 
 /// `u64` as SQLite's `i64`, bit for bit (read back with [`from_i64`]).
 pub fn to_i64(x: u64) -> i64 {
@@ -62,6 +62,18 @@ pub fn def_from_row(row: &Row<'_>, base: usize) -> Result<(SkillDef, u64), Libra
     let version: u32 = row.get(base + 1)?;
     let tags: String = row.get(base + 6)?;
     let trajectories: String = row.get(base + 8)?;
+    let replay: Option<String> = row.get(base + 16)?;
+    let replay = match replay {
+        None => None,
+        Some(text) => Some(
+            serde_json::from_str(&text).map_err(|e| LibraryError::Corrupt {
+                id: id.clone(),
+                version,
+                what: "replay policy",
+                reason: e.to_string(),
+            })?,
+        ),
+    };
     let def = SkillDef {
         name: row.get(base + 2)?,
         version,
@@ -79,6 +91,7 @@ pub fn def_from_row(row: &Row<'_>, base: usize) -> Result<(SkillDef, u64), Libra
         },
         created_ms: from_i64(row.get(base + 10)?),
         id,
+        replay,
     };
     let stored_ms = from_i64(row.get(base + 11)?);
     Ok((def, stored_ms))
@@ -104,8 +117,9 @@ pub fn insert_version(
 ) -> Result<(), LibraryError> {
     let mut stmt = tx.prepare_cached(
         "INSERT INTO versions (skill, version, seq, name, env, abstraction, parent, tags, agent, \
-         trajectories, note, created_ms, stored_ms, abstraction_def, policy, initiation, termination) \
-         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17)",
+         trajectories, note, created_ms, stored_ms, abstraction_def, policy, initiation, termination, \
+         replay) \
+         VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18)",
     )?;
     stmt.execute(params![
         def.id,
@@ -125,6 +139,7 @@ pub fn insert_version(
         codec::encode(&def.policy).map_err(encode_err)?,
         codec::encode(&def.initiation).map_err(encode_err)?,
         codec::encode(&def.termination).map_err(encode_err)?,
+        def.replay.as_ref().map(serde_json::to_string).transpose()?,
     ])?;
     Ok(())
 }

@@ -15,7 +15,11 @@ use rusqlite::Connection;
 use crate::LibraryError;
 
 /// The migrations, oldest first. Never edit a released one: append a new one.
-pub const MIGRATIONS: &[&str] = &[V1];
+pub const MIGRATIONS: &[&str] = &[V1, V2];
+
+/// Skills replayed from a fitted spline (the Red Room's manipulation skills) keep it: JSON of
+/// the wire `SplinePolicy`, NULL for every other skill.
+const V2: &str = "ALTER TABLE versions ADD COLUMN replay TEXT;";
 
 const V1: &str = r#"
 CREATE TABLE meta (
@@ -146,6 +150,9 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("lib.db");
         let mut conn = Connection::open(&path).unwrap();
+        // A database made by the first release...
+        migrate(&mut conn, &path, &[V1]).unwrap();
+        // ...is brought up to date, keeping its store id.
         migrate(&mut conn, &path, MIGRATIONS).unwrap();
         let id: String = conn
             .query_row("SELECT value FROM meta WHERE key = 'store_id'", [], |r| {
@@ -161,21 +168,29 @@ mod tests {
             })
             .unwrap();
         assert_eq!(id, again);
+        let replay: i64 = conn
+            .query_row(
+                "SELECT count(*) FROM pragma_table_info('versions') WHERE name = 'replay'",
+                [],
+                |r| r.get(0),
+            )
+            .unwrap();
+        assert_eq!(replay, 1, "V2 adds the replay column");
         // A later release adds a migration: only that one runs.
-        let v2 = "ALTER TABLE meta ADD COLUMN note TEXT";
-        migrate(&mut conn, &path, &[V1, v2]).unwrap();
+        let later = "ALTER TABLE meta ADD COLUMN note TEXT";
+        migrate(&mut conn, &path, &[V1, V2, later]).unwrap();
         let version: i64 = conn
             .query_row("PRAGMA user_version", [], |r| r.get(0))
             .unwrap();
-        assert_eq!(version, 2);
+        assert_eq!(version, 3);
         // An older binary refuses the newer database.
         let err = migrate(&mut conn, &path, MIGRATIONS).unwrap_err();
         assert!(
             matches!(
                 err,
                 LibraryError::SchemaTooNew {
-                    found: 2,
-                    supported: 1,
+                    found: 3,
+                    supported: 2,
                     ..
                 }
             ),

@@ -108,6 +108,7 @@ pub fn skill_at(id: &str, version: u32, center: &[f64], radius: f64) -> SkillDef
             note: String::new(),
         },
         created_ms: 1_700_000_000_000 + u64::from(version),
+        replay: None,
     }
 }
 

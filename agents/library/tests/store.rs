@@ -346,3 +346,27 @@ fn env_specs_are_kept() {
     assert_eq!(r.envs().unwrap().envs.len(), 1);
     assert!(store.register_env("bad/name", spec).is_err());
 }
+
+#[test]
+fn replay_policies_are_kept_and_replicated() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut a = open(&dir, "a.db");
+    let mut with = skill("push", 1);
+    with.replay = Some(skillbus_bus::msg::SplinePolicy {
+        knots: vec![vec![0.1, -0.2, 0.3], vec![0.15, -0.2, 0.31]],
+    });
+    a.put(with.clone(), Origin::Bus).unwrap();
+    a.put(skill("plain", 1), Origin::Bus).unwrap();
+    let r = a.reader().unwrap();
+    assert_eq!(r.get("push", None).unwrap().skill, with);
+    assert_eq!(r.get("plain", None).unwrap().skill.replay, None);
+    // Reopened, and in a replica built from the log, the spline is the same to the bit.
+    drop(r);
+    drop(a);
+    let a = open(&dir, "a.db");
+    assert_eq!(a.reader().unwrap().get("push", None).unwrap().skill, with);
+    let mut b = open(&dir, "b.db");
+    b.apply_log(&a.reader().unwrap().log_after(0, 100).unwrap())
+        .unwrap();
+    assert_eq!(b.reader().unwrap().get("push", None).unwrap().skill, with);
+}

@@ -49,6 +49,7 @@ fn skill() -> SkillDef {
             note: String::new(),
         },
         created_ms: 1_765_000_000_000,
+        replay: None,
     }
 }
 

@@ -251,12 +251,7 @@ impl RedRoomStudy {
 
     /// CST on the demonstrations: the table rows of each, and the manipulation skills of the
     /// first, each fitted as a linear spline to its segment.
-    fn segment(
-        &self,
-        env: &RedRoom,
-        demos: &[Episode],
-        r: u64,
-    ) -> Result<Segmented> {
+    fn segment(&self, env: &RedRoom, demos: &[Episode], r: u64) -> Result<Segmented> {
         let spec = env.spec();
         let params = SegmentParams {
             seed: self.cst.seed.wrapping_add(r),

@@ -31,7 +31,7 @@ pub use library::{
 pub use process::ProcessInfo;
 pub use skill::{
     Abstraction, Classifier, ClassifierKind, FourierKind, FourierSpec, LinearPolicy, Provenance,
-    SkillDef, SkillTree, StateFeature, Termination,
+    SkillDef, SkillTree, SplinePolicy, StateFeature, Termination,
 };
 pub use stat::EpisodeStat;
 

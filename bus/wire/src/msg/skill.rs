@@ -232,6 +232,17 @@ pub struct SkillDef {
     pub provenance: Provenance,
     /// Creation time, milliseconds since the Unix epoch.
     pub created_ms: u64,
+    /// A replay policy fitted to a demonstration, for skills replayed rather than acted on
+    /// greedily (the Red Room's manipulation skills, seed §6.1.1); `None` for most skills.
+    #[serde(default)]
+    pub replay: Option<SplinePolicy>,
+}
+
+/// A linear spline through points of a skill's abstraction (one value per abstraction
+/// feature), replayed from the first knot to the last.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SplinePolicy {
+    pub knots: Vec<Vec<f64>>,
 }
 
 /// A skill tree: skills linked by their `parent` ids.
