@@ -3,8 +3,10 @@
 //! [`Store`] writes (validated, append-only versions, retirements, peers' logs) and [`Reader`]
 //! answers queries; both are plain storage code. [`service`] is the only module that touches the
 //! bus: it serves a store on `library/**`, listens to `skills/**`, catches up with replicas, and
-//! offers a consolidating [`service::LibraryClient`].
+//! offers a consolidating [`service::LibraryClient`]. [`render`] turns its answers into the text
+//! the CLI prints.
 
+pub mod bench;
 pub mod consolidate;
 mod db;
 mod error;
@@ -12,6 +14,7 @@ pub mod export;
 mod index;
 pub mod params;
 mod read;
+pub mod render;
 mod rows;
 pub mod schema;
 pub mod service;

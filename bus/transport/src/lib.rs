@@ -1,8 +1,9 @@
 //! skillbus-bus: the Zenoh transport of the wire contract (`skillbus-wire`, re-exported here):
-//! session, typed endpoints, presence, and environments over the bus.
+//! session, typed endpoints, presence, environments over the bus, and the bus benchmark.
 
 pub use skillbus_wire::{codec, keys, msg};
 
+pub mod bench;
 pub mod endpoints;
 pub mod env;
 mod error;

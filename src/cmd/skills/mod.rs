@@ -1,17 +1,17 @@
 //! `skillbus skills …`: the skill library from any host, over the bus: list, show, trees,
 //! applicability at a state, retire, environments, store statistics, export and import.
 
-mod render;
-mod transfer;
-
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_library::params::{Filter, Page, parse_state};
-use skillbus_library::service::LibraryClient;
+use skillbus_bus::msg::{ApplicableSkill, EnvEntry, LibraryStats, SkillRecord};
+use skillbus_library::export::Export;
+use skillbus_library::params::{Filter, parse_state};
+use skillbus_library::render;
+use skillbus_library::service::{Exported, LibraryClient};
 
 use super::BusArgs;
 
@@ -176,38 +176,44 @@ pub fn run(bus_args: &BusArgs, cmd: SkillsCommand) -> Result<ExitCode> {
     // A fresh session learns the other peers by gossip: let that finish before asking.
     bus.settle(timeout.min(Duration::from_secs(2)));
     let client = LibraryClient::new(&bus, timeout);
+    let ok = |done: Result<()>| done.map(|()| ExitCode::SUCCESS);
     let code = match cmd {
-        SkillsCommand::Ls(a) => ls(&client, a),
-        SkillsCommand::Show(a) => show(&client, a),
-        SkillsCommand::Tree(a) => tree(&client, a),
-        SkillsCommand::Applicable(a) => applicable(&client, a),
-        SkillsCommand::Retire(a) => {
-            let ack = client
-                .retire(&a.id)
-                .with_context(|| format!("retiring {}", a.id))?;
-            println!(
-                "retired {} (up to version {}{}) on store {}",
-                ack.id,
-                ack.version,
-                if ack.duplicate {
-                    ", already retired"
-                } else {
-                    ""
-                },
-                ack.store
-            );
-            Ok(ExitCode::SUCCESS)
-        }
-        SkillsCommand::Envs(a) => envs(&client, a),
-        SkillsCommand::Stats(a) => stats(&client, a),
-        SkillsCommand::Export(a) => transfer::export(&client, &a.file, a.env),
-        SkillsCommand::Import(a) => transfer::import(&client, &a.file),
+        SkillsCommand::Ls(a) => ok(ls(&client, a)),
+        SkillsCommand::Show(a) => ok(show(&client, a)),
+        SkillsCommand::Tree(a) => ok(tree(&client, a)),
+        SkillsCommand::Applicable(a) => ok(applicable(&client, a)),
+        SkillsCommand::Retire(a) => ok(retire(&client, a)),
+        SkillsCommand::Envs(a) => ok(envs(&client, a)),
+        SkillsCommand::Stats(a) => ok(stats(&client, a)),
+        SkillsCommand::Export(a) => ok(export(&client, a)),
+        SkillsCommand::Import(a) => import(&client, a),
     };
     bus.close()?;
     code
 }
 
-fn ls(client: &LibraryClient, a: LsArgs) -> Result<ExitCode> {
+/// Prints one JSON line per item, or the table of their rows.
+fn print_all<T>(
+    items: &[T],
+    json: bool,
+    to_json: impl Fn(&T) -> Result<String>,
+    header: &[&str],
+    row: impl Fn(&T) -> Vec<String>,
+) -> Result<()> {
+    if json {
+        for i in items {
+            println!("{}", to_json(i)?);
+        }
+    } else {
+        print!(
+            "{}",
+            render::table(header, &items.iter().map(row).collect::<Vec<_>>())
+        );
+    }
+    Ok(())
+}
+
+fn ls(client: &LibraryClient, a: LsArgs) -> Result<()> {
     let filter = Filter {
         env: a.env,
         abstraction: a.abstraction,
@@ -215,70 +221,42 @@ fn ls(client: &LibraryClient, a: LsArgs) -> Result<ExitCode> {
         parent: a.parent,
         retired: a.retired,
     };
-    let mut skills = match a.limit {
-        Some(limit) => {
-            client
-                .list(
-                    &filter,
-                    &Page {
-                        limit,
-                        ..Page::default()
-                    },
-                )?
-                .skills
-        }
-        None => client.list_all(&filter)?,
-    };
-    skills.sort_by(|x, y| x.skill.id.cmp(&y.skill.id));
-    if a.json {
-        for r in &skills {
-            println!("{}", render::summary(r));
-        }
-    } else {
-        let rows: Vec<Vec<String>> = skills.iter().map(render::list_row).collect();
-        render::table(render::LIST_HEADER, &rows);
-    }
-    Ok(ExitCode::SUCCESS)
+    let skills = client.list_sorted(&filter, a.limit)?;
+    let summary = |r: &SkillRecord| Ok(render::summary(r).to_string());
+    print_all(
+        &skills,
+        a.json,
+        summary,
+        render::LIST_HEADER,
+        render::list_row,
+    )
 }
 
-fn show(client: &LibraryClient, a: ShowArgs) -> Result<ExitCode> {
+fn show(client: &LibraryClient, a: ShowArgs) -> Result<()> {
     let r = client
         .get(&a.id, a.version)
         .with_context(|| format!("looking up skill {}", a.id))?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
     } else {
-        let versions: Vec<u32> = client
-            .versions(&a.id)
-            .map(|p| p.skills.iter().map(|r| r.skill.version).collect())
-            .unwrap_or_default();
-        render::show(&r, &versions);
+        print!("{}", render::show(&r, &client.stored_versions(&a.id)));
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
-fn tree(client: &LibraryClient, a: TreeArgs) -> Result<ExitCode> {
-    let mut skills = Vec::new();
-    match (&a.root, &a.env) {
-        (Some(root), _) => skills = client.tree(root)?.skills,
-        (None, Some(env)) => skills = client.forest(env)?.skills,
-        (None, None) => {
-            for e in client.envs()?.envs {
-                skills.extend(client.forest(&e.name)?.skills);
-            }
-        }
-    }
+fn tree(client: &LibraryClient, a: TreeArgs) -> Result<()> {
+    let skills = client.trees(a.root.as_deref(), a.env.as_deref())?;
     if a.json {
         for r in &skills {
             println!("{}", render::summary(r));
         }
     } else {
-        render::tree(&skills);
+        print!("{}", render::tree(&skills));
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
-fn applicable(client: &LibraryClient, a: ApplicableArgs) -> Result<ExitCode> {
+fn applicable(client: &LibraryClient, a: ApplicableArgs) -> Result<()> {
     let state = parse_state(&a.state).map_err(anyhow::Error::msg)?;
     let filter = Filter {
         abstraction: a.abstraction,
@@ -288,117 +266,88 @@ fn applicable(client: &LibraryClient, a: ApplicableArgs) -> Result<ExitCode> {
     let list = client
         .applicable(&a.env, &state, &filter, a.limit)
         .with_context(|| format!("asking for skills of {} applicable at {}", a.env, a.state))?;
-    if a.json {
-        for s in &list.skills {
-            let mut v = render::summary(&s.record);
-            v["score"] = if s.score.is_finite() {
-                serde_json::json!(s.score)
-            } else {
-                serde_json::json!("inf")
-            };
-            println!("{v}");
-        }
-    } else {
-        let rows: Vec<Vec<String>> = list
-            .skills
-            .iter()
-            .map(|s| {
-                let k = &s.record.skill;
-                vec![
-                    format!("{:.4}", s.score),
-                    k.id.clone(),
-                    k.version.to_string(),
-                    k.name.clone(),
-                    k.abstraction.name.clone(),
-                    k.parent.clone().unwrap_or_else(|| "-".into()),
-                ]
-            })
-            .collect();
-        render::table(
-            &["SCORE", "ID", "VER", "NAME", "ABSTRACTION", "PARENT"],
-            &rows,
-        );
+    let summary = |s: &ApplicableSkill| Ok(render::applicable_summary(s).to_string());
+    let (header, row) = (render::APPLICABLE_HEADER, render::applicable_row);
+    print_all(&list.skills, a.json, summary, header, row)?;
+    if !a.json {
         eprintln!(
             "{} of {} active skills of {} accept the state",
             list.accepted, list.candidates, list.env
         );
     }
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }
 
-fn envs(client: &LibraryClient, a: JsonArgs) -> Result<ExitCode> {
+fn retire(client: &LibraryClient, a: RetireArgs) -> Result<()> {
+    let ack = client
+        .retire(&a.id)
+        .with_context(|| format!("retiring {}", a.id))?;
+    let again = if ack.duplicate {
+        ", already retired"
+    } else {
+        ""
+    };
+    println!(
+        "retired {} (up to version {}{again}) on store {}",
+        ack.id, ack.version, ack.store
+    );
+    Ok(())
+}
+
+fn envs(client: &LibraryClient, a: JsonArgs) -> Result<()> {
     let envs = client.envs()?.envs;
-    if a.json {
-        for e in &envs {
-            println!("{}", serde_json::to_string(e)?);
-        }
-    } else {
-        let rows: Vec<Vec<String>> = envs
-            .iter()
-            .map(|e| {
-                vec![
-                    e.name.clone(),
-                    e.spec.kind.clone(),
-                    e.spec
-                        .variables
-                        .iter()
-                        .map(|v| v.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(","),
-                    render::time(e.updated_ms),
-                ]
-            })
-            .collect();
-        render::table(&["ENV", "KIND", "VARIABLES", "UPDATED"], &rows);
-    }
-    Ok(ExitCode::SUCCESS)
+    let json = |e: &EnvEntry| Ok(serde_json::to_string(e)?);
+    print_all(&envs, a.json, json, render::ENVS_HEADER, render::env_row)
 }
 
-fn stats(client: &LibraryClient, a: JsonArgs) -> Result<ExitCode> {
+fn stats(client: &LibraryClient, a: JsonArgs) -> Result<()> {
     let stats = client.stats()?;
-    if a.json {
-        for s in &stats {
-            println!("{}", serde_json::to_string(s)?);
-        }
-    } else {
-        let rows: Vec<Vec<String>> = stats
-            .iter()
-            .map(|s| {
-                let refused: Vec<String> = s
-                    .rejected
-                    .iter()
-                    .filter(|(_, n)| *n > 0)
-                    .map(|(k, n)| format!("{k}={n}"))
-                    .collect();
-                vec![
-                    s.store.clone(),
-                    s.skills.to_string(),
-                    s.retired.to_string(),
-                    s.versions.to_string(),
-                    s.envs.to_string(),
-                    s.duplicates.to_string(),
-                    if refused.is_empty() {
-                        "-".into()
-                    } else {
-                        refused.join(",")
-                    },
-                ]
-            })
-            .collect();
-        render::table(
-            &[
-                "STORE",
-                "SKILLS",
-                "RETIRED",
-                "VERSIONS",
-                "ENVS",
-                "DUPLICATES",
-                "REFUSED",
-            ],
-            &rows,
-        );
+    let json = |s: &LibraryStats| Ok(serde_json::to_string(s)?);
+    print_all(
+        &stats,
+        a.json,
+        json,
+        render::STATS_HEADER,
+        render::stats_row,
+    )
+}
+
+fn export(client: &LibraryClient, a: ExportArgs) -> Result<()> {
+    let Exported { doc, skills } = client.export(a.env.as_deref())?;
+    let file = &a.file;
+    std::fs::write(file, doc.to_json()?).with_context(|| format!("writing {}", file.display()))?;
+    println!(
+        "exported {} versions of {skills} skills and {} envs to {}",
+        doc.skills.len(),
+        doc.envs.len(),
+        file.display()
+    );
+    Ok(())
+}
+
+/// Exit code 1 when a version was refused.
+fn import(client: &LibraryClient, a: ImportArgs) -> Result<ExitCode> {
+    let file = &a.file;
+    let text =
+        std::fs::read_to_string(file).with_context(|| format!("reading {}", file.display()))?;
+    let doc = Export::from_json(&text).with_context(|| format!("reading {}", file.display()))?;
+    let done = client.import(&doc)?;
+    for r in &done.refused {
+        eprintln!("{r}");
     }
-    Ok(ExitCode::SUCCESS)
+    println!(
+        "imported {}: {} versions stored, {} already present, {} refused, {} retired",
+        file.display(),
+        done.stored,
+        done.present,
+        done.refused.len(),
+        done.retired
+    );
+    Ok(if done.refused.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::FAILURE
+    })
 }
 
 #[cfg(test)]

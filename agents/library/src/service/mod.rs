@@ -5,9 +5,12 @@ mod catchup;
 mod client;
 mod counters;
 mod endpoints;
+mod queries;
 mod server;
+mod transfer;
 mod writer;
 
 pub use catchup::CatchUp;
 pub use client::{ClientError, LibraryClient};
 pub use server::{LibraryService, ServiceConfig, ServiceError};
+pub use transfer::{Exported, Imported, TransferError};

@@ -1,18 +1,17 @@
 //! `skillbus up`: start a manifest's processes as children, prefix their logs, restart crashed
 //! ones with backoff, and stop them all in reverse order on Ctrl-C/SIGTERM.
 
-mod manifest;
-mod supervisor;
-
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use clap::Args;
-
-pub use manifest::{Manifest, Process};
+use skillbus_launch::{Manifest, Outcome, Process, Supervisor};
 
 use super::BusArgs;
+
+/// The manifest used when `skillbus up` is given none.
+const DEFAULT_MANIFEST: &str = include_str!("../../examples/default.toml");
 
 #[derive(Debug, Args)]
 pub struct UpArgs {
@@ -24,7 +23,14 @@ pub struct UpArgs {
 }
 
 pub fn run(cli_bus: &BusArgs, a: UpArgs) -> Result<ExitCode> {
-    let manifest = Manifest::load(a.manifest.as_deref())?;
+    let manifest = match &a.manifest {
+        None => Manifest::parse(
+            DEFAULT_MANIFEST,
+            "built-in default manifest",
+            std::env::current_dir()?,
+        )?,
+        Some(path) => Manifest::read(path)?,
+    };
     let procs: Vec<Process> = manifest.for_host(a.host.as_deref()).cloned().collect();
     if procs.is_empty() {
         let mut hosts: Vec<&str> = manifest.processes.iter().map(|p| p.host.as_str()).collect();
@@ -36,7 +42,18 @@ pub fn run(cli_bus: &BusArgs, a: UpArgs) -> Result<ExitCode> {
         );
     }
     let bus = merge_bus(cli_bus, &manifest);
-    supervisor::Supervisor::new(bus, procs, manifest.dir.clone()).run()
+    let exe = std::env::current_exe().context("locating the skillbus executable")?;
+    let supervisor = Supervisor::new(exe, bus.to_flags(), procs, manifest.dir.clone());
+    let shutdown = crate::signal::shutdown_channel()?;
+    // `up` holds a session of its own: on a fresh machine it takes the well-known port, so
+    // the children mesh through it and stay meshed when any of them restarts.
+    let (session, _presence) = bus.open_as("up")?;
+    let outcome = supervisor.run(shutdown)?;
+    drop(session);
+    Ok(match outcome {
+        Outcome::Success => ExitCode::SUCCESS,
+        Outcome::Failure => ExitCode::FAILURE,
+    })
 }
 
 /// Command-line bus flags win over the manifest's `[bus]` section.

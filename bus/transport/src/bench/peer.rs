@@ -1,0 +1,72 @@
+//! The peer process of the benchmark: publishes `count` messages, or serves until its stdin
+//! closes.
+
+use std::io::Read;
+use std::time::{Duration, Instant};
+
+use zenoh::Wait;
+use zenoh::qos::CongestionControl;
+
+use super::{BenchError, PeerKind, zenoh};
+use crate::env::serve_env;
+use crate::msg::Transition;
+use crate::{Bus, Env, Name, codec};
+
+/// Plays `kind` on `key`: publishers send `count` messages once a subscriber matches and
+/// return; servers answer until stdin closes. `env` is what [`PeerKind::Env`] serves.
+pub fn peer<E>(bus: &Bus, kind: PeerKind, key: &str, count: u64, env: E) -> Result<(), BenchError>
+where
+    E: Env + Send + 'static,
+{
+    let session = bus.session();
+    match kind {
+        PeerKind::Raw8 | PeerKind::RawEqual | PeerKind::Typed => {
+            let tr = Transition::example();
+            let len = if kind == PeerKind::Raw8 {
+                8
+            } else {
+                codec::encode(&tr)?.len()
+            };
+            let raw = session
+                .declare_publisher(key.to_owned())
+                .congestion_control(CongestionControl::Block)
+                .wait()
+                .map_err(zenoh)?;
+            let typed = bus.publisher::<Transition>(key.to_owned())?;
+            let deadline = Instant::now() + Duration::from_secs(20);
+            while !raw.matching_status().wait().map_err(zenoh)?.matching() {
+                if Instant::now() > deadline {
+                    return Err(BenchError::NoSubscriber(key.to_owned()));
+                }
+                std::thread::sleep(Duration::from_millis(10));
+            }
+            let payload = vec![7u8; len];
+            let mut t = tr;
+            for i in 0..count {
+                if kind == PeerKind::Typed {
+                    t.t = i;
+                    typed.put(&t)?;
+                } else {
+                    raw.put(payload.clone()).wait().map_err(zenoh)?;
+                }
+            }
+            // Let the last batch leave before the session closes.
+            bus.close()?;
+        }
+        PeerKind::RawQueryable => {
+            let _q = session
+                .declare_queryable(key.to_owned())
+                .callback(|q| {
+                    let _ = q.reply(q.key_expr().clone(), vec![0u8; 8]).wait();
+                })
+                .wait()
+                .map_err(zenoh)?;
+            let _ = std::io::stdin().read_to_end(&mut Vec::new());
+        }
+        PeerKind::Env => {
+            let _served = serve_env(bus, &Name::new("env", "bench")?, env)?;
+            let _ = std::io::stdin().read_to_end(&mut Vec::new());
+        }
+    }
+    Ok(())
+}
