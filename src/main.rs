@@ -22,7 +22,7 @@ fn init_logging() {
     use tracing_subscriber::EnvFilter;
     let filter = EnvFilter::try_from_default_env().unwrap_or_else(|_| {
         EnvFilter::new(
-            "warn,skillbus=info,skillbus_bus=info,skillbus_sim=info,skillbus_abstraction=info,skillbus_launch=info",
+            "warn,skillbus=info,skillbus_bus=info,skillbus_sim=info,skillbus_abstraction=info,skillbus_launch=info,skillbus_services::agent=info",
         )
     });
     let _ = tracing_subscriber::fmt()

@@ -1,16 +1,12 @@
-//! `skillbus agent …`: agents that drive an environment on the bus.
+//! `skillbus agent …`: agents that drive an environment on the bus (`skillbus_services::agent`);
+//! this file has their flags and prints a line per episode.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::{Args, Subcommand};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use skillbus_bus::env::RemoteEnv;
-use skillbus_bus::msg::{Action, ActionSpace, EpisodeStat};
-use skillbus_bus::{Env, Name};
-use skillbus_chaining::{Announcer, ChainingAgent};
-use skillbus_learn::{FlatConfig, FlatLearner};
+use skillbus_learn::FlatConfig;
+use skillbus_services::agent::{ChainingRun, FlatRun, RandomRun, Remote};
 
 use super::BusArgs;
 use super::chaining_args::ChainingArgs;
@@ -45,15 +41,12 @@ pub struct RemoteArgs {
 }
 
 impl RemoteArgs {
-    pub fn connect(&self, bus: &skillbus_bus::Bus) -> Result<RemoteEnv> {
-        let name = Name::new("env", self.env.clone())?;
-        RemoteEnv::connect(
-            bus,
-            &name,
-            Duration::from_secs_f64(self.wait),
-            Duration::from_secs_f64(self.timeout),
-        )
-        .with_context(|| format!("connecting to environment {name}"))
+    pub fn remote(&self) -> Remote {
+        Remote {
+            env: self.env.clone(),
+            wait: Duration::from_secs_f64(self.wait),
+            timeout: Duration::from_secs_f64(self.timeout),
+        }
     }
 }
 
@@ -151,110 +144,58 @@ pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
 
 fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let ActionSpace::Discrete { names } = &env.spec().actions else {
-        bail!("the random agent needs a discrete action space");
+    let run = RandomRun {
+        remote: a.remote.remote(),
+        episodes: a.episodes,
+        max_steps: a.max_steps,
+        seed: a.seed,
     };
-    let n_actions = names.len() as u32;
-    let agent = Name::new("agent", "random")?;
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
-    let mut rng = ChaCha8Rng::seed_from_u64(a.seed);
     println!("episode  return      steps  end        steps/s");
-    for episode in 0..a.episodes {
-        env.reset(Some(a.seed.wrapping_add(episode)))?;
-        let (mut ret, mut steps, mut end) = (0.0, 0u64, "cap");
-        let start = Instant::now();
-        while steps < a.max_steps {
-            let tr = env.step(&Action::Discrete(rng.random_range(0..n_actions)))?;
-            ret += tr.reward;
-            steps += 1;
-            if tr.terminal {
-                end = "goal";
-                break;
-            }
-            if tr.truncated {
-                end = "truncated";
-                break;
-            }
-        }
-        let rate = steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        println!("{episode:>7}  {ret:>10.1}  {steps:>5}  {end:<9}  {rate:>8.0}");
-        stats.put(&EpisodeStat {
-            agent: agent.to_string(),
-            run: 0,
-            episode,
-            ret,
-            steps,
-            options_used: vec![],
-        })?;
-    }
+    run.run(&bus, |d| {
+        let (e, r, rate) = (d.episode, d.report, d.steps_per_second);
+        println!(
+            "{e:>7}  {:>10.1}  {:>5}  {:<9}  {rate:>8.0}",
+            r.ret, r.steps, r.end
+        );
+    })?;
     Ok(())
 }
 
 fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let mut learner = FlatLearner::new(env.spec(), a.learner.config(), a.seed)?;
-    let agent = Name::new("agent", a.agent.clone())?;
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
+    let run = FlatRun {
+        remote: a.remote.remote(),
+        episodes: a.episodes,
+        learner: a.learner.config(),
+        seed: a.seed,
+        agent: a.agent,
+    };
     println!("episode  return      steps  steps/s");
-    for episode in 0..a.episodes {
-        let start = Instant::now();
-        let rec = learner.episode(&mut env, Some(a.seed.wrapping_add(episode)))?;
-        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        println!(
-            "{episode:>7}  {:>10.1}  {:>5}  {rate:>8.0}",
-            rec.ret, rec.steps
-        );
-        stats.put(&rec.to_stat(agent.as_str(), 0, episode))?;
-    }
+    run.run(&bus, |d| {
+        let (e, r, rate) = (d.episode, d.report, d.steps_per_second);
+        println!("{e:>7}  {:>10.1}  {:>5}  {rate:>8.0}", r.ret, r.steps);
+    })?;
     Ok(())
 }
 
 fn chaining(bus_args: &BusArgs, a: ChainingAgentArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let mut agent = ChainingAgent::new(env.spec(), a.chaining.config()?, a.seed)?;
-    let name = Name::new("agent", a.agent.clone())?;
-    agent.set_skill_prefix(format!("{name}-"));
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
-    let note = format!("skill chaining, seed {}", a.seed);
-    let who = Announcer {
-        env: &a.remote.env,
-        agent: name.as_str(),
-        note: &note,
+    let run = ChainingRun {
+        remote: a.remote.remote(),
+        episodes: a.episodes,
+        config: a.chaining.config()?,
+        seed: a.seed,
+        agent: a.agent,
+        announce_every: a.announce_every,
     };
     println!("episode  return      steps  options  steps/s");
-    for episode in 0..a.episodes {
-        let start = Instant::now();
-        let report = agent.episode(&mut env, Some(a.seed.wrapping_add(episode)), false)?;
-        let rec = &report.record;
-        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
+    run.run(&bus, |d| {
+        let (e, r, rate) = (d.episode, &d.report.record, d.steps_per_second);
+        let used: u32 = r.options_used.iter().map(|(_, n)| n).sum();
         println!(
-            "{episode:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
-            rec.ret, rec.steps
+            "{e:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
+            r.ret, r.steps
         );
-        stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
-        let last = episode + 1 == a.episodes;
-        let every = a.announce_every > 0 && (episode + 1) % a.announce_every == 0;
-        let due: Vec<usize> = if last || every {
-            (0..agent.tree().nodes.len()).collect()
-        } else {
-            report.changes.converged.clone()
-        };
-        for node in due {
-            let version = agent.tree().nodes[node].announced + 1;
-            let Some(def) = agent.skill_def(node, version, &who, skillbus_bus::presence::now_ms())
-            else {
-                continue;
-            };
-            let id = Name::new("skill", def.id.clone())?;
-            bus.put(&bus.keys().skill(&id), &def)
-                .with_context(|| format!("announcing skill {id}"))?;
-            agent.mark_announced(node);
-            tracing::info!(skill = %id, version, "announced");
-        }
-    }
+    })?;
     Ok(())
 }

@@ -1,15 +1,11 @@
-//! `skillbus agent playroom`: the Continuous Playroom agent (seed §4.2.1–4.2.2) against a
-//! remote Playroom; publishes every episode on `metrics/{agent}/episodes`.
+//! `skillbus agent playroom`: the flags of the Continuous Playroom agent (seed §4.2.1–4.2.2)
+//! against a remote Playroom (`skillbus_services::agent::PlayroomRun`), a line per episode.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use skillbus_abstraction::{SelectionSession, SelectorConfig};
-use skillbus_bus::msg::{EpisodeStat, LibrarySource, SelectionParams, SelectionSetup};
-use skillbus_bus::{Bus, Env, Name};
-use skillbus_playroom::{OptionKind, PlayroomAgent, SessionFactory, local_sessions};
-use skillbus_services::abstraction::RemoteSession;
+use skillbus_services::agent::{PlayroomRun, SelectionWhere};
 
 use super::BusArgs;
 use super::agent::RemoteArgs;
@@ -17,7 +13,7 @@ use super::playroom_args::{OptionsArg, PlayroomArgs};
 
 /// Where selection options run their abstraction selection.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum SelectionWhere {
+pub enum SelectionWhereArg {
     /// In this process.
     Local,
     /// In the abstraction-selection service on the bus (`skillbus serve abstraction`), one
@@ -34,7 +30,7 @@ pub struct PlayroomAgentArgs {
     pub options: OptionsArg,
     /// Where abstraction selection runs (for `--options select`).
     #[arg(long, value_enum, default_value = "local")]
-    pub selection: SelectionWhere,
+    pub selection: SelectionWhereArg,
     #[arg(long, default_value_t = 30)]
     pub episodes: u64,
     #[command(flatten)]
@@ -52,34 +48,26 @@ pub struct PlayroomAgentArgs {
 
 pub fn playroom(bus_args: &BusArgs, a: PlayroomAgentArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let cfg = a.playroom.config();
-    let kind = OptionKind::from(a.options);
-    let sessions: Option<SessionFactory> = match (kind, a.selection) {
-        (OptionKind::Selection, SelectionWhere::Local) => Some(local_sessions(
-            env.spec().abstractions.clone(),
-            cfg.selection.selector,
-        )),
-        (OptionKind::Selection, SelectionWhere::Remote) => Some(remote_sessions(
-            &bus,
-            &a.remote.env,
-            cfg.selection.selector,
-            Duration::from_secs_f64(a.remote.timeout.max(a.select_timeout)),
-        )),
-        _ => None,
+    let run = PlayroomRun {
+        remote: a.remote.remote(),
+        kind: a.options.into(),
+        config: a.playroom.config(),
+        selection: match a.selection {
+            SelectionWhereArg::Local => SelectionWhere::Local,
+            SelectionWhereArg::Remote => SelectionWhere::Remote,
+        },
+        select_timeout: Duration::from_secs_f64(a.select_timeout),
+        episodes: a.episodes,
+        seed: a.seed,
+        agent: a.agent,
     };
-    let mut agent = PlayroomAgent::new(env.spec(), kind, cfg, a.seed, sessions)?;
-    let name = Name::new("agent", a.agent.clone())?;
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
     println!("episode  return        steps  solved  options  steps/s");
-    for episode in 0..a.episodes {
-        let start = Instant::now();
-        let report = agent.episode(&mut env, Some(a.seed.wrapping_add(episode)))?;
+    run.run(&bus, |d| {
+        let (e, report, rate) = (d.episode, d.report, d.steps_per_second);
         let rec = &report.record;
-        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
         let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
         println!(
-            "{episode:>7}  {:>12.1}  {:>7}  {:>6}  {used:>7}  {rate:>8.0}",
+            "{e:>7}  {:>12.1}  {:>7}  {:>6}  {used:>7}  {rate:>8.0}",
             rec.ret, rec.steps, report.solved
         );
         for o in &report.changes.created {
@@ -91,42 +79,6 @@ pub fn playroom(bus_args: &BusArgs, a: PlayroomAgentArgs) -> Result<()> {
                 s.option, s.from, s.to, s.confidence, s.trajectories
             );
         }
-        stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
-    }
+    })?;
     Ok(())
-}
-
-/// Sessions in the selection service: each option opens its own (named by the bus and a
-/// counter), over the library of env `env`'s spec, with the parameters of `config`.
-fn remote_sessions(
-    bus: &Bus,
-    env: &str,
-    config: SelectorConfig,
-    timeout: Duration,
-) -> SessionFactory {
-    let bus = bus.clone();
-    let env = env.to_owned();
-    Box::new(move |target| {
-        let setup = SelectionSetup {
-            library: LibrarySource::Env(env.clone()),
-            state_dim: None,
-            num_actions: None,
-            params: SelectionParams {
-                rho: config.rho,
-                eta: config.eta,
-                gamma: config.gamma,
-                selection_order: config.selection_order,
-                prior: Vec::new(),
-                seed: config.seed,
-                sample_count: config.sample_count,
-            },
-        };
-        let session = RemoteSession::new(&bus, setup, timeout);
-        tracing::info!(
-            "option {}: selection session {}",
-            target.name(),
-            session.id()
-        );
-        Ok(Box::new(session) as Box<dyn SelectionSession>)
-    })
 }

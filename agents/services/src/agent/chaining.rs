@@ -1,0 +1,81 @@
+//! `agent chaining`: the skill-chaining agent (seed ch. 3) against a remote environment,
+//! announcing every skill whose initiation set has converged on `skills/{id}`.
+
+use std::time::Instant;
+
+use skillbus_bus::msg::EpisodeStat;
+use skillbus_bus::{Bus, Env, Name};
+use skillbus_chaining::{Announcer, ChainingAgent, ChainingConfig, EpisodeReport};
+
+use super::{AgentError, Done, Remote, rate};
+
+/// The chaining agent's settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainingRun {
+    pub remote: Remote,
+    pub episodes: u64,
+    pub config: ChainingConfig,
+    /// Seed of the agent; episode k resets the environment with seed + k.
+    pub seed: u64,
+    /// Name under which episode statistics are published (`metrics/{agent}/episodes`); also
+    /// the prefix of the skill ids.
+    pub agent: String,
+    /// Announce a new version of every converged skill every N episodes (0: only when it
+    /// converges and at the end).
+    pub announce_every: u64,
+}
+
+impl ChainingRun {
+    /// Learns for every episode, publishing each and announcing the skills due.
+    pub fn run(
+        &self,
+        bus: &Bus,
+        mut on_episode: impl FnMut(&Done<'_, EpisodeReport>),
+    ) -> Result<(), AgentError> {
+        let mut env = self.remote.connect(bus)?;
+        let mut agent = ChainingAgent::new(env.spec(), self.config, self.seed)?;
+        let name = Name::new("agent", self.agent.clone())?;
+        agent.set_skill_prefix(format!("{name}-"));
+        let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
+        let note = format!("skill chaining, seed {}", self.seed);
+        let who = Announcer {
+            env: &self.remote.env,
+            agent: name.as_str(),
+            note: &note,
+        };
+        for episode in 0..self.episodes {
+            let start = Instant::now();
+            let report = agent.episode(&mut env, Some(self.seed.wrapping_add(episode)), false)?;
+            let rec = &report.record;
+            on_episode(&Done {
+                episode,
+                steps_per_second: rate(rec.steps, start),
+                report: &report,
+            });
+            stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
+            let last = episode + 1 == self.episodes;
+            let every = self.announce_every > 0 && (episode + 1) % self.announce_every == 0;
+            let due: Vec<usize> = if last || every {
+                (0..agent.tree().nodes.len()).collect()
+            } else {
+                report.changes.converged.clone()
+            };
+            for node in due {
+                let version = agent.tree().nodes[node].announced + 1;
+                let now = skillbus_bus::presence::now_ms();
+                let Some(def) = agent.skill_def(node, version, &who, now) else {
+                    continue;
+                };
+                let id = Name::new("skill", def.id.clone())?;
+                bus.put(&bus.keys().skill(&id), &def)
+                    .map_err(|source| AgentError::Announce {
+                        id: id.clone(),
+                        source,
+                    })?;
+                agent.mark_announced(node);
+                tracing::info!(skill = %id, version, "announced");
+            }
+        }
+        Ok(())
+    }
+}
