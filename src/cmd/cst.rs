@@ -1,18 +1,19 @@
-//! `skillbus cst segment FILE…`: CST in process on trajectories read from files, the tree
-//! printed and its skills written (CBOR and JSON).
+//! `skillbus cst segment FILE…`: the flags of CST in process on trajectories read from files
+//! (`skillbus_experiments::segment`), the tree printed and its skills written (CBOR and JSON).
 //!
 //! Trajectory files: `*.cbor` holds one `Trajectory` as `skillbus_wire::codec` writes it;
 //! anything else is CSV in the format of `skillbus_experiments::trajectory_csv`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use skillbus_bus::Name;
-use skillbus_bus::msg::{Abstraction, EnvSpec, SegmentParams, SkillDef, Trajectory};
-use skillbus_cst::{EnvShape, prepare};
-use skillbus_experiments::trajectory_csv;
+use skillbus_bus::msg::EnvSpec;
+use skillbus_cst::EnvShape;
+use skillbus_experiments::files;
+use skillbus_experiments::segment::{Segmentation, reply_lines};
 
 use super::BusArgs;
 
@@ -83,35 +84,15 @@ pub fn run(bus: &BusArgs, cmd: CstCommand) -> Result<()> {
     }
 }
 
-/// A JSON list of abstractions.
-pub fn read_library(path: &Path) -> Result<Vec<Abstraction>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{}: not a JSON list of abstractions", path.display()))
-}
-
-/// JSON SegmentParams, or the defaults.
-pub fn read_params(path: Option<&Path>) -> Result<SegmentParams> {
-    let Some(path) = path else {
-        return Ok(SegmentParams::default());
-    };
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text)
-        .with_context(|| format!("{}: not JSON SegmentParams", path.display()))
-}
-
 fn segment(bus_args: &BusArgs, a: SegmentArgs) -> Result<()> {
     let mut trajectories = Vec::new();
     for f in &a.files {
-        trajectories
-            .extend(read_trajectories(f).with_context(|| format!("reading {}", f.display()))?);
+        trajectories.extend(files::read_trajectory_file(f)?);
     }
     if trajectories.is_empty() {
         bail!("no trajectories in {:?}", a.files);
     }
-    let params = read_params(a.params.as_deref())?;
+    let params = files::read_segment_params(a.params.as_deref())?;
     // The bus is only needed to ask an env's spec.
     let (abstractions, shape, env) = match (&a.env, &a.library) {
         (Some(env), None) => {
@@ -132,76 +113,26 @@ fn segment(bus_args: &BusArgs, a: SegmentArgs) -> Result<()> {
                 .skills_env
                 .clone()
                 .unwrap_or_else(|| trajectories[0].env.clone());
-            (read_library(path)?, EnvShape::infer(&trajectories)?, env)
+            let library = files::read_abstractions(path)?;
+            (library, EnvShape::infer(&trajectories)?, env)
         }
         _ => bail!("give the models: --env NAME or --library FILE"),
     };
-    let (mut builder, mut skills) =
-        prepare(&env, &abstractions, shape, &params, &a.prefix, "cst-cli")?;
-    for t in &trajectories {
-        builder
-            .add(t.clone())
-            .with_context(|| format!("segmenting trajectory {}", t.id))?;
+    let reply = Segmentation {
+        env,
+        abstractions,
+        shape,
+        params,
+        prefix: a.prefix,
+        created_ms: skillbus_services::cst::unix_ms(),
     }
-    skills.created_ms = skillbus_services::cst::unix_ms();
-    let reply = builder.reply("cst-cli", &skills)?;
-    for s in &reply.segments {
-        let parts: Vec<String> = s
-            .segments
-            .iter()
-            .map(|x| format!("[{}..{}) {} → {}", x.start, x.end, x.model, x.skill))
-            .collect();
-        println!("trajectory {}: {}", s.trajectory, parts.join(", "));
+    .run(&trajectories)?;
+    for line in reply_lines(&reply) {
+        println!("{line}");
     }
-    print_tree(&reply.tree.skills, None, 0);
     if let Some(dir) = &a.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-        for d in &reply.tree.skills {
-            std::fs::write(
-                dir.join(format!("{}.cbor", d.id)),
-                skillbus_bus::codec::encode(d)?,
-            )?;
-            std::fs::write(
-                dir.join(format!("{}.json", d.id)),
-                serde_json::to_string_pretty(d)?,
-            )?;
-        }
-        std::fs::write(
-            dir.join("tree.json"),
-            serde_json::to_string_pretty(&reply.tree)?,
-        )?;
-        println!(
-            "wrote {} skills to {}",
-            reply.tree.skills.len(),
-            dir.display()
-        );
+        let n = files::write_skills(dir, &reply.tree)?;
+        println!("wrote {n} skills to {}", dir.display());
     }
     Ok(())
-}
-
-fn print_tree(skills: &[SkillDef], parent: Option<&str>, depth: usize) {
-    for d in skills.iter().filter(|d| d.parent.as_deref() == parent) {
-        println!(
-            "{}{} ({}) {}",
-            "  ".repeat(depth),
-            d.id,
-            d.abstraction.name,
-            d.provenance.note
-        );
-        print_tree(skills, Some(&d.id), depth + 1);
-    }
-}
-
-fn read_trajectories(path: &Path) -> Result<Vec<Trajectory>> {
-    let bytes = std::fs::read(path)?;
-    if path.extension().is_some_and(|e| e == "cbor") {
-        return Ok(vec![skillbus_bus::codec::decode_unchecked::<Trajectory>(
-            &bytes,
-        )?]);
-    }
-    let text = String::from_utf8(bytes).context("not UTF-8 text (CSV), nor a .cbor file")?;
-    let stem = path
-        .file_stem()
-        .map_or_else(|| "csv".to_owned(), |s| s.to_string_lossy().into_owned());
-    Ok(trajectory_csv::parse(&text, &stem)?)
 }

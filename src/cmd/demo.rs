@@ -1,18 +1,12 @@
-//! `skillbus demo …`: demonstration trajectories from a planner (seed §5.3's expert), written
-//! as CBOR `Trajectory` files, one CSV of every step, a summary CSV and figures.
+//! `skillbus demo …`: the flags of demonstration trajectories from a planner (seed §5.3's
+//! expert, `skillbus_experiments::studies::demo_pinball`), a line per demonstration.
 
-use std::fmt::Write as _;
-use std::fs;
-use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_bus::codec;
-use skillbus_bus::msg::Geometry;
-use skillbus_dashboards::figures::{Corner, TrajectoryFigure, save};
-use skillbus_demo::{DemoConfig, Demonstration, PinballDemonstrator, PlannerConfig};
-use skillbus_experiments::trajectory_csv;
+use skillbus_demo::{DemoConfig, PlannerConfig};
+use skillbus_experiments::studies::demo_pinball::PinballDemos;
 use skillbus_sim::pinball::PinballConfig;
 
 use super::sim::RulesArg;
@@ -79,115 +73,33 @@ fn pinball(a: &PinballDemoArgs) -> Result<()> {
         max_steps: a.max_steps,
         ..DemoConfig::default()
     };
-    let geometry = table.geometry();
-    let starts = table.starts().len();
-    let demonstrator = PinballDemonstrator::new(table, a.rules.into(), config)?;
-    fs::create_dir_all(&a.out).with_context(|| format!("creating {}", a.out.display()))?;
-    let mut demos = Vec::new();
-    let mut walls = Vec::new();
+    let study = PinballDemos {
+        table,
+        rules: a.rules.into(),
+        config,
+        per_start: a.per_start,
+        seed: a.seed,
+        out: a.out.clone(),
+    };
     println!("episode  start  steps   return  goal  seconds");
-    for index in 0..a.per_start {
-        for start in 0..starts {
-            let t0 = Instant::now();
-            let d = demonstrator.demonstrate(start, index, a.seed)?;
-            let wall = t0.elapsed().as_secs_f64();
-            println!(
-                "{:>7}  {:>5}  {:>5}  {:>7}  {:>4}  {wall:>7.2}",
-                demos.len(),
-                start,
-                d.steps(),
-                d.total_return(),
-                if d.reached_goal() { "yes" } else { "no" },
-            );
-            demos.push(d);
-            walls.push(wall);
-        }
-    }
-    let mut files = Vec::new();
-    for d in &demos {
-        let path = a.out.join(format!("{}.cbor", d.trajectory.id));
-        fs::write(&path, codec::encode(&d.trajectory)?)
-            .with_context(|| format!("writing {}", path.display()))?;
-        files.push(path);
-    }
-    let trajectories: Vec<_> = demos.iter().map(|d| d.trajectory.clone()).collect();
-    let csv = trajectory_csv::write(&trajectories, &["x", "y", "xdot", "ydot"]);
-    files.push(write(&a.out.join("trajectories.csv"), &csv)?);
-    files.push(write(
-        &a.out.join("demos.csv"),
-        &summary_csv(&demos, &walls),
-    )?);
-    files.extend(figures(&demos, &geometry, starts, &a.out)?);
-    let total: f64 = walls.iter().sum();
+    let mut episode = 0;
+    let written = study.run(&mut |d, wall| {
+        println!(
+            "{episode:>7}  {:>5}  {:>5}  {:>7}  {:>4}  {wall:>7.2}",
+            d.start,
+            d.steps(),
+            d.total_return(),
+            if d.reached_goal() { "yes" } else { "no" },
+        );
+        episode += 1;
+    })?;
+    let (n, total) = (written.demonstrations, written.wall);
     println!(
-        "{} demonstrations in {total:.1} s ({:.2} s each)",
-        demos.len(),
-        total / demos.len().max(1) as f64
+        "{n} demonstrations in {total:.1} s ({:.2} s each)",
+        total / n.max(1) as f64
     );
-    for p in files {
+    for p in written.files {
         println!("wrote {}", p.display());
     }
     Ok(())
-}
-
-fn write(path: &Path, text: &str) -> Result<PathBuf> {
-    fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
-    Ok(path.to_owned())
-}
-
-fn summary_csv(demos: &[Demonstration], walls: &[f64]) -> String {
-    let mut s = String::from("episode,id,start,index,steps,return,goal,wall_seconds\n");
-    for (e, (d, w)) in demos.iter().zip(walls).enumerate() {
-        let _ = writeln!(
-            s,
-            "{e},{},{},{},{},{},{},{w:.3}",
-            d.trajectory.id,
-            d.start,
-            d.index,
-            d.steps(),
-            d.total_return(),
-            d.reached_goal()
-        );
-    }
-    s
-}
-
-/// The (x, y) path of a demonstration.
-fn path(d: &Demonstration) -> Vec<[f64; 2]> {
-    d.trajectory
-        .states
-        .iter()
-        .filter_map(|s| Some([*s.first()?, *s.get(1)?]))
-        .collect()
-}
-
-/// `demos.png` (every demonstration, coloured by start point) and `pair-K.png` per pair.
-fn figures(
-    demos: &[Demonstration],
-    geometry: &Geometry,
-    starts: usize,
-    dir: &Path,
-) -> Result<Vec<PathBuf>> {
-    let label = |d: &Demonstration| format!("from start {}", d.start + 1);
-    let all = demos.iter().map(|d| (label(d), path(d))).collect();
-    let fig = TrajectoryFigure::new(geometry.clone(), all)
-        .title(format!("{} planner demonstrations", demos.len()))
-        .legend(Corner::UpperRight);
-    let mut files = vec![dir.join("demos.png")];
-    save(&fig, &files[0], (800, 800))?;
-    for (k, pair) in demos.chunks(starts.max(1)).enumerate() {
-        let segments = pair.iter().map(|d| (label(d), path(d))).collect();
-        let steps: Vec<String> = pair.iter().map(|d| d.steps().to_string()).collect();
-        let fig = TrajectoryFigure::new(geometry.clone(), segments)
-            .title(format!(
-                "Demonstration pair {} ({} steps)",
-                k + 1,
-                steps.join(" + ")
-            ))
-            .legend(Corner::UpperRight);
-        let path = dir.join(format!("pair-{}.png", k + 1));
-        save(&fig, &path, (800, 800))?;
-        files.push(path);
-    }
-    Ok(files)
 }

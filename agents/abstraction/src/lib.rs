@@ -18,7 +18,8 @@
 //! * [`config`]: γ, ρ, η (seed defaults), the selection basis order, the sample size n of the
 //!   BIC ([`SampleCount`]: the seed's m or an effective size of the weights); [`error`]: typed
 //!   errors.
-//! * [`wire`]: the `abstraction/select` messages to and from the core types (pure).
+//! * [`wire`]: the `abstraction/select` messages to and from the core types (pure);
+//!   [`table`]: a reply as the text `skillbus abstraction select` prints.
 //! * The bus service and its clients live in `skillbus-services` (this crate does no I/O).
 
 pub mod accuracy;
@@ -33,6 +34,7 @@ pub mod sample;
 pub mod selector;
 pub mod session;
 pub mod statistics;
+pub mod table;
 mod tracker;
 pub mod trajectory;
 pub mod wire;

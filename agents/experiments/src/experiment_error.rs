@@ -27,6 +27,11 @@ pub enum ExperimentError {
     Selection(#[from] skillbus_abstraction::SelectError),
     #[error(transparent)]
     Playroom(#[from] skillbus_playroom::PlayroomError),
+    #[error(transparent)]
+    Demo(#[from] skillbus_demo::DemoError),
+    /// A study's CSV could not be written (a row of the wrong length).
+    #[error("writing a CSV")]
+    Csv(#[from] csv::Error),
     /// A step failed: what was being done, and why.
     #[error("{context}")]
     Context {

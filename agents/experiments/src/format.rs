@@ -29,6 +29,30 @@
 //! values), so a CSV read back gives the same bits. Readers find columns by header name and
 //! ignore extra columns.
 
+/// Columns of `demos.csv` (`skillbus demo pinball`), one row per demonstration in the order
+/// made (index by index, start by start):
+///
+/// | column | type | meaning |
+/// |---|---|---|
+/// | `episode` | integer | the demonstration's number, from 0 |
+/// | `id` | text | its trajectory id, `demo-s{start}-{index}` (also its CBOR file's stem) |
+/// | `start` | integer | the table's start point, from 0 |
+/// | `index` | integer | the demonstration's index at that start, from 0 |
+/// | `steps` | integer | primitive steps |
+/// | `return` | float | undiscounted return |
+/// | `goal` | bool | `true` if it reached the goal |
+/// | `wall_seconds` | float | planning time, 3 decimals |
+pub const DEMOS_COLUMNS: [&str; 8] = [
+    "episode",
+    "id",
+    "start",
+    "index",
+    "steps",
+    "return",
+    "goal",
+    "wall_seconds",
+];
+
 /// One row of a per-episode file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeRow {

@@ -27,16 +27,22 @@
 //! condition and episode). [`read_summary`] and [`read_episodes`] read them back.
 //!
 //! The harness does file I/O and draws a progress bar: that is its job. It never touches the bus.
+//! Nor do the in-process commands' files ([`files`]: trajectories, libraries, parameters, skill
+//! trees), CST on them ([`segment`]) and Playroom sample trajectories ([`samples`]).
 
 mod compare;
+mod csv_text;
 mod error;
 mod experiment_error;
+pub mod files;
 pub mod format;
 mod output;
 mod progress;
 mod read;
 pub mod report;
 mod run;
+pub mod samples;
+pub mod segment;
 mod start;
 pub mod studies;
 pub mod tests_csv;
@@ -44,6 +50,7 @@ pub mod trajectory_csv;
 mod write;
 
 pub use compare::{WindowTest, compare_windows, read_condition};
+pub use csv_text::CsvText;
 pub use error::HarnessError;
 pub use experiment_error::{Context, ExperimentError};
 pub use format::EpisodeRow;

@@ -10,7 +10,7 @@ use clap::Args;
 use skillbus_services::cst::{CstService, ServiceConfig, StreamConfig, Streamer};
 
 use crate::cmd::BusArgs;
-use crate::cmd::cst::{read_library, read_params};
+use skillbus_experiments::files::{read_abstractions, read_segment_params};
 
 #[derive(Debug, Args)]
 pub struct ServeCstArgs {
@@ -38,8 +38,8 @@ pub fn run(bus_args: &BusArgs, a: ServeCstArgs) -> Result<()> {
     let shutdown = crate::signal::shutdown_channel()?;
     let spec_timeout = Duration::try_from_secs_f64(a.spec_timeout)
         .with_context(|| format!("--spec-timeout {} is not a duration", a.spec_timeout))?;
-    let library = a.library.as_deref().map(read_library).transpose()?;
-    let params = read_params(a.params.as_deref())?;
+    let library = a.library.as_deref().map(read_abstractions).transpose()?;
+    let params = read_segment_params(a.params.as_deref())?;
     let mut bus_args = bus_args.clone();
     if let Some(name) = &a.name {
         bus_args.instance = Some(name.clone());

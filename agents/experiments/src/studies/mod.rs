@@ -9,6 +9,7 @@ pub mod chaining_figures;
 pub mod chaining_trees;
 pub mod cst_initiation;
 pub mod cst_segment;
+pub mod demo_pinball;
 pub mod given_steps;
 pub mod pinball_chaining;
 pub mod pinball_cst;

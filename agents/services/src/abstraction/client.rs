@@ -76,6 +76,23 @@ pub fn select_once(
     )
 }
 
+/// Retries `f` while no service is reachable yet (routes to a just-joined session take a
+/// moment), for up to `timeout`.
+pub fn until_served<T>(
+    timeout: Duration,
+    mut f: impl FnMut() -> Result<T, ClientError>,
+) -> Result<T, ClientError> {
+    let deadline = std::time::Instant::now() + timeout;
+    loop {
+        match f() {
+            Err(ClientError::NoService { .. }) if std::time::Instant::now() < deadline => {
+                std::thread::sleep(Duration::from_millis(50));
+            }
+            other => return other,
+        }
+    }
+}
+
 /// A selection session held by a service: the setup travels with the chunks until a service
 /// has answered (and so holds the session); later chunks go to every service and the one that
 /// answered first replies (the others do not know the id). Session ids are this bus session's

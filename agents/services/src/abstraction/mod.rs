@@ -6,6 +6,6 @@ mod handler;
 mod server;
 mod sessions;
 
-pub use client::{ClientError, RemoteSession, request, select_once};
+pub use client::{ClientError, RemoteSession, request, select_once, until_served};
 pub use handler::MAX_SESSION_ID;
 pub use server::{SelectionService, ServiceConfig, ServiceError, ServiceStats};

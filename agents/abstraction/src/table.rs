@@ -1,8 +1,9 @@
-//! The text form of a selection reply: one line per abstraction, most probable first.
+//! The text form of a selection reply (`skillbus abstraction select`): one line per
+//! abstraction, most probable first, then the choice.
 
 use std::fmt::Write;
 
-use skillbus_bus::msg::SelectionReply;
+use skillbus_wire::msg::SelectionReply;
 
 /// One line after each streamed trajectory.
 pub fn progress(r: &SelectionReply) -> String {

@@ -1,25 +1,24 @@
 //! `skillbus abstraction …`: ask the selection service (`skillbus serve abstraction`) which
 //! abstraction of a library fits some trajectories, and write Playroom sample trajectories to
-//! try it with.
+//! try it with; the files are read and written by `skillbus_experiments::files`.
 //!
 //! Files are JSON: a trajectory file holds one `Trajectory` or an array of them (the bus's
 //! serde form: `{"id", "source", "env", "states": [[…]], "actions": [{"Discrete": 3}, …],
 //! "rewards": […], "terminal"}`); a library file holds an array of `Abstraction`s.
 
-mod table;
-
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::path::PathBuf;
+use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand, ValueEnum};
-use rand::SeedableRng;
+use skillbus_abstraction::table;
 use skillbus_bus::msg::{
-    Abstraction, LibrarySource, SampleCount, SelectionParams, SelectionReply, SelectionSetup,
-    Trajectory,
+    LibrarySource, SampleCount, SelectionParams, SelectionReply, SelectionSetup,
 };
-use skillbus_services::abstraction::{ClientError, RemoteSession, select_once};
-use skillbus_sim::playroom::{OptionTarget, SamplePolicy, option_trajectory};
+use skillbus_experiments::files::{read_abstractions, read_json_trajectories, write_json};
+use skillbus_experiments::samples::{PlayroomSamples, target_named};
+use skillbus_services::abstraction::{RemoteSession, select_once, until_served};
+use skillbus_sim::playroom::SamplePolicy;
 
 use super::BusArgs;
 
@@ -115,32 +114,6 @@ pub fn run(bus: &BusArgs, cmd: AbstractionCommand) -> Result<()> {
     }
 }
 
-fn read_json<T: serde::de::DeserializeOwned>(path: &Path) -> Result<T> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    serde_json::from_str(&text).with_context(|| format!("parsing {}", path.display()))
-}
-
-fn read_trajectories(paths: &[PathBuf]) -> Result<Vec<Trajectory>> {
-    #[derive(serde::Deserialize)]
-    #[serde(untagged)]
-    enum OneOrMany {
-        Many(Vec<Trajectory>),
-        One(Box<Trajectory>),
-    }
-    let mut out = Vec::new();
-    for p in paths {
-        match read_json::<OneOrMany>(p)? {
-            OneOrMany::Many(ts) => out.extend(ts),
-            OneOrMany::One(t) => out.push(*t),
-        }
-    }
-    if out.is_empty() {
-        bail!("the trajectory files hold no trajectory");
-    }
-    Ok(out)
-}
-
 fn parse_prior(items: &[String]) -> Result<Vec<(String, f64)>> {
     items
         .iter()
@@ -159,7 +132,7 @@ fn parse_prior(items: &[String]) -> Result<Vec<(String, f64)>> {
 fn setup_of(a: &SelectArgs) -> Result<SelectionSetup> {
     let library = match (&a.env, &a.library) {
         (Some(env), None) => LibrarySource::Env(env.clone()),
-        (None, Some(file)) => LibrarySource::Inline(read_json::<Vec<Abstraction>>(file)?),
+        (None, Some(file)) => LibrarySource::Inline(read_abstractions(file)?),
         _ => bail!("give exactly one of --env and --library"),
     };
     Ok(SelectionSetup {
@@ -180,7 +153,7 @@ fn setup_of(a: &SelectArgs) -> Result<SelectionSetup> {
 
 fn select(bus_args: &BusArgs, a: SelectArgs) -> Result<()> {
     let setup = setup_of(&a)?;
-    let trajectories = read_trajectories(&a.trajectories)?;
+    let trajectories = read_json_trajectories(&a.trajectories)?;
     let timeout = Duration::try_from_secs_f64(a.timeout).context("--timeout")?;
     let bus = bus_args.open()?;
     bus.settle(timeout.min(Duration::from_secs(2)));
@@ -210,50 +183,25 @@ fn select(bus_args: &BusArgs, a: SelectArgs) -> Result<()> {
     Ok(())
 }
 
-/// Retries `f` while no service is reachable yet (routes to a just-joined session take a
-/// moment), for up to `timeout`.
-fn until_served<T>(
-    timeout: Duration,
-    mut f: impl FnMut() -> Result<T, ClientError>,
-) -> Result<T, ClientError> {
-    let deadline = Instant::now() + timeout;
-    loop {
-        match f() {
-            Err(ClientError::NoService { .. }) if Instant::now() < deadline => {
-                std::thread::sleep(Duration::from_millis(50));
-            }
-            other => return other,
-        }
-    }
-}
-
 fn sample(a: SampleArgs) -> Result<()> {
-    let target = OptionTarget::all()
-        .into_iter()
-        .find(|t| t.name() == a.target)
-        .with_context(|| {
-            let names: Vec<String> = OptionTarget::all().iter().map(OptionTarget::name).collect();
-            format!("unknown target {}; one of {}", a.target, names.join(", "))
-        })?;
     let policy = match a.policy {
         PolicyArg::Optimal => SamplePolicy::Optimal,
         PolicyArg::Random => SamplePolicy::Random,
     };
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(a.seed);
-    let trajectories: Vec<Trajectory> = (0..a.count)
-        .map(|i| {
-            let mut t = option_trajectory(&mut rng, target, policy, a.max_steps);
-            t.id = format!("{}-{}-{i}", target.name(), policy.name());
-            t
-        })
-        .collect();
-    let text = serde_json::to_string(&trajectories)?;
-    std::fs::write(&a.out, text).with_context(|| format!("writing {}", a.out.display()))?;
+    let samples = PlayroomSamples {
+        target: target_named(&a.target)?,
+        policy,
+        count: a.count,
+        max_steps: a.max_steps,
+        seed: a.seed,
+    };
+    let trajectories = samples.trajectories();
+    write_json(&a.out, &trajectories)?;
     println!(
         "wrote {} {} trajectories of {} to {}",
         trajectories.len(),
         policy.name(),
-        target.name(),
+        samples.target.name(),
         a.out.display()
     );
     Ok(())
