@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use skillbus_experiments::tests_csv::{TESTS_HEADER, test_line, test_row};
+use skillbus_experiments::CsvText;
+use skillbus_experiments::tests_csv::{TESTS_COLUMNS, test_line, test_row};
 use skillbus_experiments::{compare_windows, read_condition};
 
 #[derive(Debug, Args)]
@@ -51,13 +52,13 @@ pub fn run(a: CompareArgs) -> Result<()> {
             episodes(&y)
         );
     }
-    let mut csv = String::from(TESTS_HEADER);
+    let mut csv = CsvText::new(&TESTS_COLUMNS);
     for t in &tests {
         println!("{}", test_line(&x.name, &y.name, t));
-        csv.push_str(&test_row(&x.name, &y.name, t));
+        csv.row(test_row(&x.name, &y.name, t));
     }
     if let Some(path) = &a.out {
-        write_file(path, &csv)?;
+        write_file(path, &csv.finish()?)?;
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -1,4 +1,5 @@
-//! The harness's CSV formats: file names, column names, and the encoding of option usage.
+//! The CSV formats: the harness's files (names, columns, the encoding of option usage) and
+//! the columns of every study's own files (the `*_COLUMNS` constants, each documented).
 //!
 //! **Per-episode file** `DIR/<condition>.csv`, one row per run and episode, sorted by run then
 //! episode:
@@ -28,6 +29,203 @@
 //! Floats are written in Rust's shortest round-trip form (`NaN`, `inf`, `-inf` for non-finite
 //! values), so a CSV read back gives the same bits. Readers find columns by header name and
 //! ignore extra columns.
+
+// The studies' own files, written through `CsvText` (fields quoted only when they must be;
+// floats in Rust's shortest round-trip form unless a column says otherwise). `tests.csv`'s
+// columns are in `tests_csv`, `steps-summary.csv` has the summary file's columns.
+
+/// Columns of `accuracy.csv` (`experiment abstraction-accuracy` and `-confidence`), one row per
+/// condition and number of sample trajectories k:
+///
+/// | column | type | meaning |
+/// |---|---|---|
+/// | `condition` | text | `POLICY-rhoRHO-oORDER`, then `-COUNT` unless the sample count is the default |
+/// | `policy` | text | `optimal` or `random`, the sample trajectories' policy |
+/// | `rho` | float | ρ |
+/// | `order` | integer | the selection basis order |
+/// | `trajectories` | integer | k |
+/// | `runs` | integer | runs that reached k trajectories |
+/// | `correct` | integer | of those, runs whose selection after k was correct |
+/// | `fraction` | float | `correct / runs` |
+/// | `lo95`, `hi95` | float | Wilson score 95 % interval of the fraction |
+/// | `mean_correct_posterior` | float | mean posterior of the correct abstraction |
+/// | `correct_posterior_ci95` | float | half-width of its 95 % t interval (`NaN` if runs < 2) |
+/// | `mean_confidence` | float | mean posterior of the chosen abstraction |
+/// | `mean_samples` | float | mean samples m in the first k trajectories |
+/// | `cut` | integer | runs whose k-th trajectory was cut at the step cap |
+/// | `sample_count` | text | the BIC's sample size n: `samples`, `weight-sum` or `kish` |
+pub const ACCURACY_COLUMNS: [&str; 16] = [
+    "condition",
+    "policy",
+    "rho",
+    "order",
+    "trajectories",
+    "runs",
+    "correct",
+    "fraction",
+    "lo95",
+    "hi95",
+    "mean_correct_posterior",
+    "correct_posterior_ci95",
+    "mean_confidence",
+    "mean_samples",
+    "cut",
+    "sample_count",
+];
+
+/// Columns of `choices.csv` (the selection experiments), one row per condition, k and
+/// abstraction chosen at least once: `condition`, `trajectories` (k), `abstraction` (its name),
+/// `count` (runs that chose it after k trajectories).
+pub const CHOICES_COLUMNS: [&str; 4] = ["condition", "trajectories", "abstraction", "count"];
+
+/// Columns of `runs.csv` (the selection experiments), one row per run and sample trajectory:
+///
+/// | column | type | meaning |
+/// |---|---|---|
+/// | `condition` | text | as in `accuracy.csv` |
+/// | `run`, `seed` | integer | the run and its seed |
+/// | `target` | text | the option target, `EFFECTOR-OBJECT` |
+/// | `trajectory` | integer | k, from 1 |
+/// | `steps` | integer | the k-th trajectory's steps |
+/// | `cut` | 0/1 | 1 if it was cut at the step cap |
+/// | `chosen` | text | the abstraction chosen after it (`?` if none) |
+/// | `correct` | 0/1 | 1 if that is the target's pair abstraction |
+/// | `confidence` | float | the chosen one's posterior |
+/// | `correct_posterior` | float | the correct one's posterior |
+pub const SELECTION_RUNS_COLUMNS: [&str; 11] = [
+    "condition",
+    "run",
+    "seed",
+    "target",
+    "trajectory",
+    "steps",
+    "cut",
+    "chosen",
+    "correct",
+    "confidence",
+    "correct_posterior",
+];
+
+/// Columns of `trees.csv` of `experiment pinball-chaining`, one row per chaining run, sorted by
+/// run: `run`; the final tree's `options` (created), `admitted` (added to the task's actions),
+/// `converged` (initiation sets converged) and `depth` (nodes on the longest chain); the
+/// table's starts inside an admitted option's initiation set (`starts_covered`) of `starts`.
+pub const CHAINING_TREES_COLUMNS: [&str; 7] = [
+    "run",
+    "options",
+    "admitted",
+    "converged",
+    "depth",
+    "starts_covered",
+    "starts",
+];
+
+/// Columns of `given-first-steps.csv` (`experiment pinball-chaining`), one row per given run,
+/// sorted by run: `run`; its first episode's `return` (1 decimal) and `steps`; of those steps,
+/// primitive ones `outside` every given option's initiation set, primitive ones `inside` one,
+/// and those under `options`; option `executions` and `failures` (executions that failed).
+pub const GIVEN_FIRST_STEPS_COLUMNS: [&str; 8] = [
+    "run",
+    "return",
+    "steps",
+    "outside",
+    "inside",
+    "options",
+    "executions",
+    "failures",
+];
+
+/// Columns of `first-episode.csv` (the Pinball experiments with a flat condition), one row per
+/// condition: `condition`, `runs`; the first episode's `mean` and `median` return; the `level`
+/// (the flat condition's mean over its last ten episodes); runs whose first return is
+/// `above_level`; runs whose first episode hit the step cap (`capped`). Floats 1 decimal.
+pub const FIRST_EPISODE_COLUMNS: [&str; 7] = [
+    "condition",
+    "runs",
+    "mean",
+    "median",
+    "level",
+    "above_level",
+    "capped",
+];
+
+/// Columns of `segments-K.csv` and `segments.csv` (`experiment pinball-cst`), one row per
+/// segment of demonstration pair K (all pairs in `segments.csv`):
+///
+/// | column | type | meaning |
+/// |---|---|---|
+/// | `pair` | integer | K, from 1 |
+/// | `trajectory` | integer | 0 or 1, the demonstration within the pair |
+/// | `id` | text | its trajectory id |
+/// | `segment` | integer | the segment's index in its chain, from 0 |
+/// | `start`, `end` | integer | its steps `start..end` |
+/// | `steps` | integer | `end - start` |
+/// | `model` | integer | the abstraction (model) index it was fitted with |
+/// | `node` | integer | the tree node it was merged into |
+/// | `x`, `y`, `xdot`, `ydot` | float | its first state |
+pub const SEGMENTS_COLUMNS: [&str; 13] = [
+    "pair",
+    "trajectory",
+    "id",
+    "segment",
+    "start",
+    "end",
+    "steps",
+    "model",
+    "node",
+    "x",
+    "y",
+    "xdot",
+    "ydot",
+];
+
+/// Columns of `tree-K.csv` (`experiment pinball-cst`), one row per node of pair K's merged
+/// tree: `node` (index), `parent` (its index, empty for a root), `model`, `segments` (members),
+/// `steps` (their total), `members` (`chain:segment` pairs separated by spaces).
+pub const TREE_COLUMNS: [&str; 6] = ["node", "parent", "model", "segments", "steps", "members"];
+
+/// Columns of `trees.csv` of `experiment pinball-cst`: every pair's `tree-K.csv` rows after the
+/// `pair` K.
+pub const CST_TREES_COLUMNS: [&str; 7] = [
+    "pair", "node", "parent", "model", "segments", "steps", "members",
+];
+
+/// Columns of `switches.csv` (`experiment playroom`), one row per commitment or switch of a
+/// selection option, sorted by run then episode: `run`, `episode` (task episode, from 0),
+/// `option` (its target), `from` (the abstraction before; `differences` at the first
+/// commitment), `to`, `correct` (`true` if `to` is the target's pair abstraction), `confidence`
+/// (the selection's posterior of `to`), `trajectories` (sample trajectories seen), `resumed`
+/// (`true` if the option went back to a policy it had learned in `to` before).
+pub const SWITCHES_COLUMNS: [&str; 9] = [
+    "run",
+    "episode",
+    "option",
+    "from",
+    "to",
+    "correct",
+    "confidence",
+    "trajectories",
+    "resumed",
+];
+
+/// Columns of `step-tests.csv` (the Playroom experiments): like `tests.csv`, Welch tests over
+/// episode windows, of steps instead of returns: `window` (`FIRST-LAST`, 1-based), the
+/// conditions `a` and `b`, their runs `n_a`, `n_b`, mean steps and sds, Welch's `t`, `df` and
+/// the one-sided p that `a` takes fewer steps (`p_a_fewer`).
+pub const STEP_TESTS_COLUMNS: [&str; 12] = [
+    "window",
+    "a",
+    "b",
+    "n_a",
+    "n_b",
+    "mean_steps_a",
+    "mean_steps_b",
+    "sd_a",
+    "sd_b",
+    "t",
+    "df",
+    "p_a_fewer",
+];
 
 /// Columns of `demos.csv` (`skillbus demo pinball`), one row per demonstration in the order
 /// made (index by index, start by start):

@@ -4,8 +4,31 @@
 
 use crate::WindowTest;
 
-/// The header of `tests.csv`.
-pub const TESTS_HEADER: &str = "window,a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,t,df,p_a_greater,pairs,mean_diff,paired_t,paired_p_a_greater,signed_rank_p_a_greater,spread_p_a_smaller\n";
+/// The columns of `tests.csv`: the window (`FIRST-LAST`, 1-based, inclusive), the conditions'
+/// names `a` and `b`, each one's runs, mean and sd over the window, Welch's t, df and one-sided
+/// p that `a` returns more; then, when the runs share seeds, the pairs, the mean difference,
+/// the paired t and its p, and the signed-rank p (empty otherwise); and Brown–Forsythe's p that
+/// `a`'s returns spread less. Written through [`crate::CsvText`].
+pub const TESTS_COLUMNS: [&str; 18] = [
+    "window",
+    "a",
+    "b",
+    "n_a",
+    "n_b",
+    "mean_a",
+    "mean_b",
+    "sd_a",
+    "sd_b",
+    "t",
+    "df",
+    "p_a_greater",
+    "pairs",
+    "mean_diff",
+    "paired_t",
+    "paired_p_a_greater",
+    "signed_rank_p_a_greater",
+    "spread_p_a_smaller",
+];
 
 /// One comparison as a printed line.
 pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
@@ -33,27 +56,34 @@ pub fn test_line(a: &str, b: &str, t: &WindowTest) -> String {
     )
 }
 
-/// One comparison as a `tests.csv` row (the paired columns empty when the seeds differ).
-pub fn test_row(a: &str, b: &str, t: &WindowTest) -> String {
-    let paired = t.paired.map_or(",,,,".to_owned(), |p| {
-        let ranks = p
-            .signed_rank_p_greater
-            .map_or(String::new(), |q| q.to_string());
-        format!("{},{},{},{},{ranks}", p.n, p.mean_diff, p.t, p.p_greater)
-    });
-    format!(
-        "{}-{},{a},{b},{},{},{},{},{},{},{},{},{},{paired},{}\n",
-        t.window.start + 1,
-        t.window.end,
-        t.a.n,
-        t.b.n,
-        t.a.mean,
-        t.b.mean,
-        t.a.sd,
-        t.b.sd,
-        t.test.t,
-        t.test.df,
-        t.test.p_greater,
-        t.spread.p_greater
-    )
+/// One comparison as the fields of a `tests.csv` row (the paired ones empty when the seeds
+/// differ).
+pub fn test_row(a: &str, b: &str, t: &WindowTest) -> Vec<String> {
+    let mut row = vec![
+        format!("{}-{}", t.window.start + 1, t.window.end),
+        a.to_owned(),
+        b.to_owned(),
+        t.a.n.to_string(),
+        t.b.n.to_string(),
+        t.a.mean.to_string(),
+        t.b.mean.to_string(),
+        t.a.sd.to_string(),
+        t.b.sd.to_string(),
+        t.test.t.to_string(),
+        t.test.df.to_string(),
+        t.test.p_greater.to_string(),
+    ];
+    match t.paired {
+        Some(p) => row.extend([
+            p.n.to_string(),
+            p.mean_diff.to_string(),
+            p.t.to_string(),
+            p.p_greater.to_string(),
+            p.signed_rank_p_greater
+                .map_or(String::new(), |q| q.to_string()),
+        ]),
+        None => row.extend(std::iter::repeat_n(String::new(), 5)),
+    }
+    row.push(t.spread.p_greater.to_string());
+    row
 }

@@ -18,8 +18,9 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use super::Result;
+use crate::format::{ACCURACY_COLUMNS, CHOICES_COLUMNS, SELECTION_RUNS_COLUMNS};
 use crate::{Condition, EpisodeRecord, HarnessConfig, Progress, RunContext};
-use crate::{Context, ExperimentError};
+use crate::{Context, CsvText, ExperimentError};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use skillbus_abstraction::accuracy::{AccuracyRow, CurvePoint, score, summarize_curves};
@@ -331,11 +332,14 @@ fn run_selection(
         })
         .collect();
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    write_file(&out.join("accuracy.csv"), &accuracy_csv(&summaries))?;
-    write_file(&out.join("choices.csv"), &choices_csv(&summaries, &library))?;
+    write_file(&out.join("accuracy.csv"), &accuracy_csv(&summaries)?)?;
+    write_file(
+        &out.join("choices.csv"),
+        &choices_csv(&summaries, &library)?,
+    )?;
     write_file(
         &out.join("runs.csv"),
-        &runs_csv(settings, &curves, &library),
+        &runs_csv(settings, &curves, &library)?,
     )?;
     let samples: f64 = summaries
         .iter()
@@ -422,75 +426,77 @@ fn run_one(
     Ok(curves)
 }
 
-fn accuracy_csv(summaries: &[ConditionSummary]) -> String {
-    let mut s = String::from(
-        "condition,policy,rho,order,trajectories,runs,correct,fraction,lo95,hi95,\
-         mean_correct_posterior,correct_posterior_ci95,mean_confidence,mean_samples,cut,sample_count\n",
-    );
+fn accuracy_csv(summaries: &[ConditionSummary]) -> Result<String> {
+    let mut t = CsvText::new(&ACCURACY_COLUMNS);
     for c in summaries {
         for (r, cut) in c.rows.iter().zip(&c.cut) {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            t.row([
                 c.setting.name(),
-                c.setting.policy.name(),
-                c.setting.rho,
-                c.setting.order,
-                r.trajectories,
-                r.runs,
-                r.correct,
-                r.fraction,
-                r.lo95,
-                r.hi95,
-                r.mean_correct_posterior,
-                r.correct_posterior_ci95,
-                r.mean_confidence,
-                r.mean_samples,
-                cut,
-                c.setting.count
-            );
+                c.setting.policy.name().to_string(),
+                c.setting.rho.to_string(),
+                c.setting.order.to_string(),
+                r.trajectories.to_string(),
+                r.runs.to_string(),
+                r.correct.to_string(),
+                r.fraction.to_string(),
+                r.lo95.to_string(),
+                r.hi95.to_string(),
+                r.mean_correct_posterior.to_string(),
+                r.correct_posterior_ci95.to_string(),
+                r.mean_confidence.to_string(),
+                r.mean_samples.to_string(),
+                cut.to_string(),
+                c.setting.count.to_string(),
+            ]);
         }
     }
-    s
+    Ok(t.finish()?)
 }
 
-fn choices_csv(summaries: &[ConditionSummary], library: &[Abstraction]) -> String {
-    let mut s = String::from("condition,trajectories,abstraction,count\n");
+fn choices_csv(summaries: &[ConditionSummary], library: &[Abstraction]) -> Result<String> {
+    let mut t = CsvText::new(&CHOICES_COLUMNS);
     for c in summaries {
         for r in &c.rows {
             for (a, &n) in library.iter().zip(&r.chosen) {
                 if n > 0 {
-                    let _ = writeln!(s, "{},{},{},{n}", c.setting.name(), r.trajectories, a.name);
+                    t.row([
+                        c.setting.name(),
+                        r.trajectories.to_string(),
+                        a.name.clone(),
+                        n.to_string(),
+                    ]);
                 }
             }
         }
     }
-    s
+    Ok(t.finish()?)
 }
 
-fn runs_csv(settings: &[Setting], curves: &[(usize, RunCurve)], library: &[Abstraction]) -> String {
-    let mut s = String::from(
-        "condition,run,seed,target,trajectory,steps,cut,chosen,correct,confidence,correct_posterior\n",
-    );
+fn runs_csv(
+    settings: &[Setting],
+    curves: &[(usize, RunCurve)],
+    library: &[Abstraction],
+) -> Result<String> {
+    let mut t = CsvText::new(&SELECTION_RUNS_COLUMNS);
     for (i, c) in curves {
         for ((p, steps), cut) in c.points.iter().zip(&c.steps).zip(&c.cut) {
             let chosen = library.get(p.chosen).map_or("?", |a| a.name.as_str());
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{steps},{},{chosen},{},{},{}",
+            t.row([
                 settings[*i].name(),
-                c.run,
-                c.seed,
-                c.target,
-                p.trajectories,
-                u8::from(*cut),
-                u8::from(p.correct),
-                p.confidence,
-                p.correct_posterior
-            );
+                c.run.to_string(),
+                c.seed.to_string(),
+                c.target.clone(),
+                p.trajectories.to_string(),
+                steps.to_string(),
+                u8::from(*cut).to_string(),
+                chosen.to_owned(),
+                u8::from(p.correct).to_string(),
+                p.confidence.to_string(),
+                p.correct_posterior.to_string(),
+            ]);
         }
     }
-    s
+    Ok(t.finish()?)
 }
 
 use super::write_text as write_file;

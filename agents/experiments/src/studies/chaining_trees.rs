@@ -3,11 +3,11 @@
 //! initiation sets contain the table's start states — the given options can only start a
 //! task well from where they cover it (seed §3.4).
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
-use super::Result;
-use crate::Context;
+use super::{Result, write_text};
+use crate::CsvText;
+use crate::format::CHAINING_TREES_COLUMNS;
 use skillbus_chaining::{ChainingAgent, ChainingError};
 use skillbus_sim::pinball::PinballConfig;
 
@@ -62,16 +62,22 @@ impl TreeRow {
 pub fn write_trees(rows: &mut [TreeRow], dir: &Path, lines: &mut Vec<String>) -> Result<PathBuf> {
     rows.sort_by_key(|r| r.run);
     let path = dir.join("trees.csv");
-    let mut out = String::from("run,options,admitted,converged,depth,starts_covered,starts\n");
+    let mut t = CsvText::new(&CHAINING_TREES_COLUMNS);
     for r in rows.iter() {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{}\n",
-            r.run, r.options, r.admitted, r.converged, r.depth, r.starts_covered, r.starts
-        ));
+        t.row(
+            [
+                r.run,
+                r.options,
+                r.admitted,
+                r.converged,
+                r.depth,
+                r.starts_covered,
+                r.starts,
+            ]
+            .map(|n| n.to_string()),
+        );
     }
-    std::fs::File::create(&path)
-        .and_then(|mut f| f.write_all(out.as_bytes()))
-        .with_context(|| format!("writing {}", path.display()))?;
+    write_text(&path, &t.finish()?)?;
     if !rows.is_empty() {
         let n = rows.len() as f64;
         let mean = |f: fn(&TreeRow) -> usize| rows.iter().map(f).sum::<usize>() as f64 / n;

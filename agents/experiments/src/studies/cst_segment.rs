@@ -185,50 +185,52 @@ pub fn segment_pair(
     })
 }
 
-/// `pair,trajectory,id,segment,start,end,steps,model,node,x,y,xdot,ydot` (the start state).
-pub fn segments_csv(k: usize, pair: [&Trajectory; 2], t: &PairTree) -> String {
-    use std::fmt::Write as _;
-    let mut out =
-        String::from("pair,trajectory,id,segment,start,end,steps,model,node,x,y,xdot,ydot\n");
+/// The rows of `segments-K.csv` (columns: [`SEGMENTS_COLUMNS`](crate::format::SEGMENTS_COLUMNS)):
+/// pair `k`'s segments, chain by chain, each with its start state.
+pub fn segment_rows(k: usize, pair: [&Trajectory; 2], t: &PairTree) -> Vec<Vec<String>> {
+    let mut rows = Vec::new();
     for (c, (chain, nodes)) in t.chains.iter().zip(&t.nodes).enumerate() {
         for (i, (s, n)) in chain.iter().zip(nodes).enumerate() {
-            let _ = write!(
-                out,
-                "{k},{c},{},{i},{},{},{},{},{n}",
-                pair[c].id,
-                s.start,
-                s.end,
-                s.len(),
-                s.model
-            );
-            for v in &s.start_state {
-                let _ = write!(out, ",{v}");
-            }
-            out.push('\n');
+            let mut row = vec![
+                k.to_string(),
+                c.to_string(),
+                pair[c].id.clone(),
+                i.to_string(),
+                s.start.to_string(),
+                s.end.to_string(),
+                s.len().to_string(),
+                s.model.to_string(),
+                n.to_string(),
+            ];
+            row.extend(s.start_state.iter().map(f64::to_string));
+            rows.push(row);
         }
     }
-    out
+    rows
 }
 
-/// `node,parent,model,segments,steps,members` (members: chain:segment separated by spaces).
-pub fn tree_csv(t: &PairTree) -> String {
-    use std::fmt::Write as _;
-    let mut out = String::from("node,parent,model,segments,steps,members\n");
-    for (i, n) in t.tree.nodes().iter().enumerate() {
-        let steps: usize = n
-            .members
-            .iter()
-            .filter_map(|&(c, s)| t.chains.get(c)?.get(s).map(Segment::len))
-            .sum();
-        let members: Vec<String> = n.members.iter().map(|(c, s)| format!("{c}:{s}")).collect();
-        let _ = writeln!(
-            out,
-            "{i},{},{},{},{steps},{}",
-            n.parent.map_or_else(String::new, |p| p.to_string()),
-            n.model,
-            n.members.len(),
-            members.join(" ")
-        );
-    }
-    out
+/// The rows of `tree-K.csv` (columns: [`TREE_COLUMNS`](crate::format::TREE_COLUMNS)): one per
+/// node of the merged tree.
+pub fn tree_rows(t: &PairTree) -> Vec<Vec<String>> {
+    t.tree
+        .nodes()
+        .iter()
+        .enumerate()
+        .map(|(i, n)| {
+            let steps: usize = n
+                .members
+                .iter()
+                .filter_map(|&(c, s)| t.chains.get(c)?.get(s).map(Segment::len))
+                .sum();
+            let members: Vec<String> = n.members.iter().map(|(c, s)| format!("{c}:{s}")).collect();
+            vec![
+                i.to_string(),
+                n.parent.map_or_else(String::new, |p| p.to_string()),
+                n.model.to_string(),
+                n.members.len().to_string(),
+                steps.to_string(),
+                members.join(" "),
+            ]
+        })
+        .collect()
 }

@@ -10,8 +10,8 @@ use super::Result;
 use skillbus_chaining::StepSplit;
 
 use super::write_text;
-
-const HEADER: &str = "run,return,steps,outside,inside,options,executions,failures\n";
+use crate::CsvText;
+use crate::format::GIVEN_FIRST_STEPS_COLUMNS;
 
 /// One given run's first episode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -29,16 +29,22 @@ pub fn write_first_steps(
     lines: &mut Vec<String>,
 ) -> Result<PathBuf> {
     rows.sort_by_key(|r| r.run);
-    let mut out = String::from(HEADER);
+    let mut t = CsvText::new(&GIVEN_FIRST_STEPS_COLUMNS);
     for r in rows.iter() {
         let s = &r.split;
-        out.push_str(&format!(
-            "{},{:.1},{},{},{},{},{},{}\n",
-            r.run, r.ret, r.steps, s.outside, s.inside, s.options, s.executions, s.failures
-        ));
+        t.row([
+            r.run.to_string(),
+            format!("{:.1}", r.ret),
+            r.steps.to_string(),
+            s.outside.to_string(),
+            s.inside.to_string(),
+            s.options.to_string(),
+            s.executions.to_string(),
+            s.failures.to_string(),
+        ]);
     }
     let path = dir.join("given-first-steps.csv");
-    write_text(&path, &out)?;
+    write_text(&path, &t.finish()?)?;
     lines.extend(summary(rows));
     Ok(path)
 }

@@ -28,8 +28,9 @@ use super::chaining_trees::{TreeRow, write_trees};
 use super::given_steps::{FirstSteps, write_first_steps};
 use super::starts::write_starts;
 use super::write_text;
+use crate::CsvText;
 use crate::HarnessConfig;
-use crate::tests_csv::{TESTS_HEADER, test_line, test_row};
+use crate::tests_csv::{TESTS_COLUMNS, test_line, test_row};
 
 /// Which of a chaining run's options the given condition gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -241,17 +242,17 @@ pub fn write_tests(
         .filter(|&&(_, hi)| hi <= result.episodes)
         .map(|&(lo, hi)| lo..hi)
         .collect();
-    let mut out = String::from(TESTS_HEADER);
+    let mut out = CsvText::new(&TESTS_COLUMNS);
     for &(a, b) in pairs {
         let (Some(c), Some(base)) = (result.condition(a), result.condition(b)) else {
             continue;
         };
         for t in compare_windows(c, base, &windows) {
             lines.push(test_line(a, b, &t));
-            out.push_str(&test_row(a, b, &t));
+            out.row(test_row(a, b, &t));
         }
     }
-    write_text(&path, &out)?;
+    write_text(&path, &out.finish()?)?;
     Ok((path, lines))
 }
 

@@ -14,8 +14,9 @@ use skillbus_wire::{Env, codec};
 
 use super::Result;
 use super::cst_initiation::{draw_initiation_sets, initiation_sets};
-use super::cst_segment::{PairTree, SegmentSettings, segment_pair, segments_csv, tree_csv};
-use crate::{Context, ExperimentError};
+use super::cst_segment::{PairTree, SegmentSettings, segment_pair, segment_rows, tree_rows};
+use crate::format::{CST_TREES_COLUMNS, SEGMENTS_COLUMNS, TREE_COLUMNS};
+use crate::{Context, CsvText, ExperimentError};
 
 /// The demonstration pairs of a folder (`skillbus demo pinball`): pair k is `demo-s0-k.cbor`
 /// and `demo-s1-k.cbor`, pairs `0..pairs`.
@@ -93,8 +94,8 @@ impl PinballCst {
         let out = &self.out;
         fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
         let mut files = Vec::new();
-        let mut segments_all = String::new();
-        let mut trees_all = String::from("pair,");
+        let mut segments_all = CsvText::new(&SEGMENTS_COLUMNS);
+        let mut trees_all = CsvText::new(&CST_TREES_COLUMNS);
         for k in 0..self.demos.pairs {
             let [first, second] = self.demos.load_pair(k)?;
             let t0 = Instant::now();
@@ -105,29 +106,26 @@ impl PinballCst {
                 tree: &t,
                 wall: t0.elapsed().as_secs_f64(),
             });
-            let seg = segments_csv(k + 1, [&first, &second], &t);
-            let tree = tree_csv(&t);
+            let (segments, nodes) = (segment_rows(k + 1, [&first, &second], &t), tree_rows(&t));
+            let mut seg = CsvText::new(&SEGMENTS_COLUMNS);
+            let mut tree = CsvText::new(&TREE_COLUMNS);
+            for r in &segments {
+                seg.row(r);
+                segments_all.row(r);
+            }
+            for r in &nodes {
+                tree.row(r);
+                trees_all.row(std::iter::once((k + 1).to_string()).chain(r.iter().cloned()));
+            }
+            let (seg, tree) = (seg.finish()?, tree.finish()?);
             files.push(write(&out.join(format!("segments-{}.csv", k + 1)), &seg)?);
             files.push(write(&out.join(format!("tree-{}.csv", k + 1)), &tree)?);
-            segments_all.push_str(if k == 0 {
-                &seg
-            } else {
-                seg.split_once('\n').map_or("", |s| s.1)
-            });
-            for (i, line) in tree.lines().enumerate() {
-                if i == 0 && k == 0 {
-                    trees_all.push_str(line);
-                    trees_all.push('\n');
-                } else if i > 0 {
-                    trees_all.push_str(&format!("{},{line}\n", k + 1));
-                }
-            }
             files.extend(draw_pair(k + 1, [&first, &second], &t, &geometry, out)?);
             let sets = initiation_sets([&first, &second], &t, &bounds)?;
             files.extend(draw_initiation_sets(k + 1, &sets, &geometry, out)?);
         }
-        files.push(write(&out.join("segments.csv"), &segments_all)?);
-        files.push(write(&out.join("trees.csv"), &trees_all)?);
+        files.push(write(&out.join("segments.csv"), &segments_all.finish()?)?);
+        files.push(write(&out.join("trees.csv"), &trees_all.finish()?)?);
         Ok(files)
     }
 }

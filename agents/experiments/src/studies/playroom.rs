@@ -8,7 +8,6 @@
 //! commit; the learning-curve figure has no marker, so `--select-after` (default 5) is stated
 //! in the title instead.
 
-use std::fmt::Write as _;
 use std::sync::Mutex;
 use std::time::Instant;
 
@@ -22,8 +21,9 @@ use skillbus_wire::Env;
 
 use super::Result;
 use super::steps::{write_step_tests, write_steps};
+use crate::format::SWITCHES_COLUMNS;
 use crate::{
-    Condition, Context, EpisodeRecord, ExperimentError, HarnessConfig, RunContext, run_experiment,
+    Condition, CsvText, EpisodeRecord, ExperimentError, HarnessConfig, RunContext, run_experiment,
     summary_lines, write_results,
 };
 
@@ -110,21 +110,19 @@ pub fn playroom(a: &PlayroomStudy, dir: &Path) -> Result<(Vec<PathBuf>, Vec<Stri
 
 /// Every commitment and switch, and how many ended in the correct pair abstraction.
 fn write_switches(all: &[(usize, Switch)], dir: &Path, lines: &mut Vec<String>) -> Result<PathBuf> {
-    let mut out =
-        String::from("run,episode,option,from,to,correct,confidence,trajectories,resumed\n");
+    let mut out = CsvText::new(&SWITCHES_COLUMNS);
     for (run, s) in all {
-        let _ = writeln!(
-            out,
-            "{run},{},{},{},{},{},{},{},{}",
-            s.episode,
-            s.option,
-            s.from,
-            s.to,
-            s.to == s.option,
-            s.confidence,
-            s.trajectories,
-            s.resumed
-        );
+        out.row([
+            run.to_string(),
+            s.episode.to_string(),
+            s.option.to_string(),
+            s.from.to_string(),
+            s.to.to_string(),
+            (s.to == s.option).to_string(),
+            s.confidence.to_string(),
+            s.trajectories.to_string(),
+            s.resumed.to_string(),
+        ]);
     }
     let firsts: Vec<&Switch> = all
         .iter()
@@ -143,6 +141,6 @@ fn write_switches(all: &[(usize, Switch)], dir: &Path, lines: &mut Vec<String>) 
         ));
     }
     let path = dir.join("switches.csv");
-    std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
+    super::write_text(&path, &out.finish()?)?;
     Ok(path)
 }

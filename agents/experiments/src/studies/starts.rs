@@ -8,8 +8,8 @@ use super::Result;
 use crate::{ExperimentResult, StartReport};
 
 use super::write_text;
-
-const HEADER: &str = "condition,runs,mean,median,level,above_level,capped\n";
+use crate::CsvText;
+use crate::format::FIRST_EPISODE_COLUMNS;
 
 /// Writes `DIR/first-episode.csv` and adds one line per condition to `lines`; `None`
 /// (nothing written) without a `base` condition. `cap` is the step cap per episode.
@@ -26,17 +26,22 @@ pub fn write_starts(
     let episodes = result.episodes;
     let w = 10.min(episodes);
     let level = b.window_stats(episodes - w..episodes).mean;
-    let mut out = String::from(HEADER);
+    let mut out = CsvText::new(&FIRST_EPISODE_COLUMNS);
     for c in &result.conditions {
         let s = c.start_report(level, cap);
         lines.push(line(&c.name, base, episodes - w + 1, episodes, cap, &s));
-        out.push_str(&format!(
-            "{},{},{:.1},{:.1},{:.1},{},{}\n",
-            c.name, s.runs, s.mean, s.median, s.level, s.above, s.capped
-        ));
+        out.row([
+            c.name.clone(),
+            s.runs.to_string(),
+            format!("{:.1}", s.mean),
+            format!("{:.1}", s.median),
+            format!("{:.1}", s.level),
+            s.above.to_string(),
+            s.capped.to_string(),
+        ]);
     }
     let path = dir.join("first-episode.csv");
-    write_text(&path, &out)?;
+    write_text(&path, &out.finish()?)?;
     Ok(Some(path))
 }
 

@@ -2,13 +2,15 @@
 //! summary of steps across runs (`steps-summary.csv`), its learning curves (`steps.png`/`.svg`)
 //! and Welch tests of "fewer steps" between conditions over episode windows (`step-tests.csv`; the returns' tests are `tests.csv`).
 
-use std::fmt::Write as _;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::Result;
-use crate::Context;
-use crate::{ConditionResult, ExperimentResult, SummaryRow, summarize, welch, write_summary};
+use crate::format::STEP_TESTS_COLUMNS;
+use crate::{
+    ConditionResult, Context, CsvText, ExperimentResult, SummaryRow, summarize, welch,
+    write_summary,
+};
 use skillbus_dashboards::figures::{CURVES_SIZE, LearningCurves, save_png_and_svg};
 
 /// Each run's mean steps over `window` (runs with no episode there left out).
@@ -54,8 +56,7 @@ pub fn write_step_tests(
     dir: &Path,
 ) -> Result<(PathBuf, Vec<String>)> {
     let mut lines = Vec::new();
-    let mut out =
-        String::from("window,a,b,n_a,n_b,mean_steps_a,mean_steps_b,sd_a,sd_b,t,df,p_a_fewer\n");
+    let mut out = CsvText::new(&STEP_TESTS_COLUMNS);
     for &(a, b) in pairs {
         let (Some(ca), Some(cb)) = (result.condition(a), result.condition(b)) else {
             continue;
@@ -80,24 +81,23 @@ pub fn write_step_tests(
                 t.df,
                 t.p_greater
             ));
-            let _ = writeln!(
-                out,
-                "{}-{},{a},{b},{},{},{},{},{},{},{},{},{}",
-                w.start + 1,
-                w.end,
-                sx.n,
-                sy.n,
-                sx.mean,
-                sy.mean,
-                sx.sd,
-                sy.sd,
-                t.t,
-                t.df,
-                t.p_greater
-            );
+            out.row([
+                format!("{}-{}", w.start + 1, w.end),
+                a.to_owned(),
+                b.to_owned(),
+                sx.n.to_string(),
+                sy.n.to_string(),
+                sx.mean.to_string(),
+                sy.mean.to_string(),
+                sx.sd.to_string(),
+                sy.sd.to_string(),
+                t.t.to_string(),
+                t.df.to_string(),
+                t.p_greater.to_string(),
+            ]);
         }
     }
     let path = dir.join("step-tests.csv");
-    std::fs::write(&path, out).with_context(|| format!("writing {}", path.display()))?;
+    super::write_text(&path, &out.finish()?)?;
     Ok((path, lines))
 }
