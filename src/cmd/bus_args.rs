@@ -48,24 +48,6 @@ impl BusArgs {
         })
     }
 
-    /// The equivalent command-line flags, for child processes.
-    pub fn to_flags(&self) -> Vec<String> {
-        let mut flags = vec!["--namespace".to_owned(), self.namespace.clone()];
-        if self.well_known != skillbus_bus::session::WELL_KNOWN_ENDPOINT {
-            flags.extend(["--well-known".to_owned(), self.well_known.clone()]);
-        }
-        for c in &self.connect {
-            flags.extend(["--connect".to_owned(), c.clone()]);
-        }
-        for l in &self.listen {
-            flags.extend(["--listen".to_owned(), l.clone()]);
-        }
-        if let Some(f) = &self.zenoh_config {
-            flags.extend(["--zenoh-config".to_owned(), f.display().to_string()]);
-        }
-        flags
-    }
-
     /// Opens the bus.
     pub fn open(&self) -> Result<Bus> {
         let config = self.config()?;
@@ -73,30 +55,12 @@ impl BusArgs {
             .with_context(|| format!("joining the bus (namespace {})", self.namespace))
     }
 
-    /// Opens the bus and announces this process as `role`.
+    /// Opens the bus and announces this process as `role` (instance: `--instance`, or HOST-PID).
     pub fn open_as(&self, role: &str) -> Result<(Bus, Presence)> {
         let bus = self.open()?;
-        let host = hostname();
-        let instance = match &self.instance {
-            Some(i) => i.clone(),
-            None => format!("{host}-{}", std::process::id()),
-        };
-        let role = Name::new("role", role)?;
-        let instance = Name::new(
-            "instance",
-            instance.replace(['/', '*', '$', '?', '#', ' '], "_"),
-        )?;
         let presence = bus
-            .announce(&role, &instance, &host)
+            .announce_as(role, self.instance.as_deref())
             .context("announcing presence")?;
-        tracing::info!(zid = %bus.zid(), locators = ?bus.locators(), "joined the bus as {role}/{instance}");
         Ok((bus, presence))
     }
-}
-
-/// This machine's host name.
-pub fn hostname() -> String {
-    hostname::get()
-        .map(|h| h.to_string_lossy().into_owned())
-        .unwrap_or_else(|_| "localhost".to_owned())
 }

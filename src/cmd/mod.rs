@@ -64,8 +64,7 @@ pub enum Command {
     #[command(subcommand)]
     Library(library::LibraryCommand),
     /// Browse, query, export and import the skill library over the bus.
-    #[command(subcommand)]
-    Skills(skills::SkillsCommand),
+    Skills(skills::SkillsArgs),
     /// Reproduce the seed's experiments in process (CSV + figures).
     #[command(subcommand)]
     Experiment(experiment::ExperimentCommand),

@@ -43,7 +43,7 @@ pub fn run(cli_bus: &BusArgs, a: UpArgs) -> Result<ExitCode> {
     }
     let bus = merge_bus(cli_bus, &manifest);
     let exe = std::env::current_exe().context("locating the skillbus executable")?;
-    let supervisor = Supervisor::new(exe, bus.to_flags(), procs, manifest.dir.clone());
+    let supervisor = Supervisor::new(exe, bus.config()?.to_flags(), procs, manifest.dir.clone());
     let shutdown = crate::signal::shutdown_channel()?;
     // `up` holds a session of its own: on a fresh machine it takes the well-known port, so
     // the children mesh through it and stay meshed when any of them restarts.

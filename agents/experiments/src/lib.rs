@@ -47,6 +47,7 @@ mod start;
 pub mod studies;
 pub mod tests_csv;
 pub mod trajectory_csv;
+pub mod windows;
 mod write;
 
 pub use compare::{WindowTest, compare_windows, read_condition};

@@ -19,12 +19,18 @@ pub struct Presence {
     _token: zenoh::liveliness::LivelinessToken,
     _info: Queryable<ProcessInfo, ProcessInfo>,
     key: String,
+    instance: String,
 }
 
 impl Presence {
     /// The liveliness key of this process.
     pub fn key(&self) -> &str {
         &self.key
+    }
+
+    /// The instance name this process announced.
+    pub fn instance(&self) -> &str {
+        &self.instance
     }
 }
 
@@ -47,6 +53,13 @@ pub enum PresenceEvent {
 #[derive(Debug)]
 pub struct PresenceWatcher {
     _inner: zenoh::pubsub::Subscriber<()>,
+}
+
+/// This machine's host name (`localhost` when it cannot be read).
+pub fn hostname() -> String {
+    hostname::get()
+        .map(|h| h.to_string_lossy().into_owned())
+        .unwrap_or_else(|_| "localhost".to_owned())
 }
 
 /// Milliseconds since the Unix epoch.
@@ -88,7 +101,26 @@ impl Bus {
             _token: token,
             _info: queryable,
             key,
+            instance: instance.to_string(),
         })
+    }
+
+    /// Declares this process alive as `role` under `instance` (default: `HOST-PID`), with the
+    /// characters a key chunk cannot hold replaced by `_`, and logs the join.
+    pub fn announce_as(&self, role: &str, instance: Option<&str>) -> Result<Presence, BusError> {
+        let host = hostname();
+        let instance = match instance {
+            Some(i) => i.to_owned(),
+            None => format!("{host}-{}", std::process::id()),
+        };
+        let role = Name::new("role", role)?;
+        let instance = Name::new(
+            "instance",
+            instance.replace(['/', '*', '$', '?', '#', ' '], "_"),
+        )?;
+        let presence = self.announce(&role, &instance, &host)?;
+        tracing::info!(zid = %self.zid(), locators = ?self.locators(), "joined the bus as {role}/{instance}");
+        Ok(presence)
     }
 
     /// Lists the live processes of this namespace, with their self-descriptions.

@@ -44,6 +44,26 @@ impl Default for BusConfig {
 }
 
 impl BusConfig {
+    /// The `skillbus` command-line flags that describe this configuration, for child processes
+    /// (`--namespace`, then `--well-known` unless the default, `--connect`, `--listen`,
+    /// `--zenoh-config`).
+    pub fn to_flags(&self) -> Vec<String> {
+        let mut flags = vec!["--namespace".to_owned(), self.namespace.to_string()];
+        if self.well_known != WELL_KNOWN_ENDPOINT {
+            flags.extend(["--well-known".to_owned(), self.well_known.clone()]);
+        }
+        for c in &self.connect {
+            flags.extend(["--connect".to_owned(), c.clone()]);
+        }
+        for l in &self.listen {
+            flags.extend(["--listen".to_owned(), l.clone()]);
+        }
+        if let Some(f) = &self.config_file {
+            flags.extend(["--zenoh-config".to_owned(), f.display().to_string()]);
+        }
+        flags
+    }
+
     /// Whether this is the zero-configuration default (no file, no endpoints).
     fn is_default(&self) -> bool {
         self.config_file.is_none() && self.connect.is_empty() && self.listen.is_empty()

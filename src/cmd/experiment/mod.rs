@@ -133,16 +133,8 @@ fn write_results(
     let dir = harness.out_dir();
     let files = skillbus_experiments::write_results(result, &dir)
         .with_context(|| format!("writing results to {}", dir.display()))?;
-    for c in &result.conditions {
-        println!(
-            "{}",
-            skillbus_experiments::window_summary(c, harness.episodes)
-        );
+    for line in skillbus_experiments::summary_lines(result, harness.episodes, elapsed) {
+        println!("{line}");
     }
-    let steps = skillbus_experiments::total_steps(result);
-    println!(
-        "{steps} steps in {elapsed:.1} s: {:.0} steps/s (all threads, physics included)",
-        steps as f64 / elapsed
-    );
     Ok((dir, files))
 }

@@ -9,8 +9,8 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_library::Reader;
 use skillbus_library::service::{LibraryService, ServiceConfig};
+use skillbus_library::{Reader, render};
 
 use super::BusArgs;
 
@@ -101,27 +101,9 @@ fn check(a: CheckArgs) -> Result<ExitCode> {
     let st = reader.stats()?;
     let ok = problems == ["ok"];
     if a.json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "db": a.db.display().to_string(),
-                "store": st.store,
-                "integrity": problems,
-                "skills": st.skills,
-                "retired": st.retired,
-                "versions": st.versions,
-                "envs": st.envs,
-                "log_head": st.log_head,
-            })
-        );
+        println!("{}", render::check_json(&a.db, &problems, &st));
     } else {
-        println!("database   {}", a.db.display());
-        println!("store      {}", st.store);
-        println!(
-            "contents   {} skills ({} retired), {} versions, {} envs, log at {}",
-            st.skills, st.retired, st.versions, st.envs, st.log_head
-        );
-        println!("integrity  {}", problems.join("; "));
+        print!("{}", render::check(&a.db, &problems, &st));
     }
     Ok(if ok {
         ExitCode::SUCCESS

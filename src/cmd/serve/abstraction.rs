@@ -37,11 +37,7 @@ pub fn run(bus_args: &BusArgs, a: ServeAbstractionArgs) -> Result<()> {
         bus_args.instance = Some(name.clone());
     }
     let (bus, presence) = bus_args.open_as("abstraction")?;
-    let instance = bus
-        .keys()
-        .parse_alive(presence.key())
-        .map(|(_, instance)| instance.to_owned())
-        .context("reading back the announced instance name")?;
+    let instance = presence.instance().to_owned();
     let mut config = ServiceConfig::new(instance);
     config.idle_timeout = seconds("session-timeout", a.session_timeout)?;
     config.max_sessions = a.max_sessions;

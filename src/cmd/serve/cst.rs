@@ -45,11 +45,7 @@ pub fn run(bus_args: &BusArgs, a: ServeCstArgs) -> Result<()> {
         bus_args.instance = Some(name.clone());
     }
     let (bus, presence) = bus_args.open_as("cst")?;
-    let instance = bus
-        .keys()
-        .parse_alive(presence.key())
-        .map(|(_, instance)| instance.to_owned())
-        .context("reading back the announced instance name")?;
+    let instance = presence.instance().to_owned();
     let mut config = ServiceConfig::new(instance.clone());
     config.spec_timeout = spec_timeout;
     let service = CstService::start(&bus, config).context("starting the CST service")?;

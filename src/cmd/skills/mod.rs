@@ -15,6 +15,15 @@ use skillbus_library::service::{Exported, LibraryClient};
 
 use super::BusArgs;
 
+/// `skillbus skills`: the options every subcommand takes, and the subcommand.
+#[derive(Debug, Args)]
+pub struct SkillsArgs {
+    #[command(flatten)]
+    pub common: Common,
+    #[command(subcommand)]
+    pub command: SkillsCommand,
+}
+
 #[derive(Debug, Subcommand)]
 pub enum SkillsCommand {
     /// List skills (latest versions), filtered.
@@ -69,8 +78,6 @@ pub struct LsArgs {
     /// One JSON object per line (no weights).
     #[arg(long)]
     pub json: bool,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
@@ -83,8 +90,6 @@ pub struct ShowArgs {
     /// The whole stored record as JSON (with weights).
     #[arg(long)]
     pub json: bool,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
@@ -97,8 +102,6 @@ pub struct TreeArgs {
     /// One JSON object per line, parents first.
     #[arg(long)]
     pub json: bool,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
@@ -121,16 +124,12 @@ pub struct ApplicableArgs {
     /// One JSON object per line.
     #[arg(long)]
     pub json: bool,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
 pub struct RetireArgs {
     /// Skill id.
     pub id: String,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
@@ -138,8 +137,6 @@ pub struct JsonArgs {
     /// One JSON object per line.
     #[arg(long)]
     pub json: bool,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
@@ -149,35 +146,22 @@ pub struct ExportArgs {
     /// Only the skills of this env.
     #[arg(long)]
     pub env: Option<String>,
-    #[command(flatten)]
-    pub common: Common,
 }
 
 #[derive(Debug, Args)]
 pub struct ImportArgs {
     /// A JSON file written by `skills export`.
     pub file: PathBuf,
-    #[command(flatten)]
-    pub common: Common,
 }
 
-pub fn run(bus_args: &BusArgs, cmd: SkillsCommand) -> Result<ExitCode> {
-    let timeout = Duration::from_secs_f64(match &cmd {
-        SkillsCommand::Ls(a) => a.common.timeout,
-        SkillsCommand::Show(a) => a.common.timeout,
-        SkillsCommand::Tree(a) => a.common.timeout,
-        SkillsCommand::Applicable(a) => a.common.timeout,
-        SkillsCommand::Retire(a) => a.common.timeout,
-        SkillsCommand::Envs(a) | SkillsCommand::Stats(a) => a.common.timeout,
-        SkillsCommand::Export(a) => a.common.timeout,
-        SkillsCommand::Import(a) => a.common.timeout,
-    });
+pub fn run(bus_args: &BusArgs, args: SkillsArgs) -> Result<ExitCode> {
+    let timeout = Duration::from_secs_f64(args.common.timeout);
     let bus = bus_args.open()?;
     // A fresh session learns the other peers by gossip: let that finish before asking.
     bus.settle(timeout.min(Duration::from_secs(2)));
     let client = LibraryClient::new(&bus, timeout);
     let ok = |done: Result<()>| done.map(|()| ExitCode::SUCCESS);
-    let code = match cmd {
+    let code = match args.command {
         SkillsCommand::Ls(a) => ok(ls(&client, a)),
         SkillsCommand::Show(a) => ok(show(&client, a)),
         SkillsCommand::Tree(a) => ok(tree(&client, a)),

@@ -14,6 +14,36 @@ pub use trajectories::{read_json_trajectories, read_trajectory_file};
 
 use crate::trajectory_csv::CsvError;
 
+/// The trajectory and parameter file formats of `skillbus cst segment` (its `--help` shows
+/// them).
+pub const SEGMENT_FORMATS: &str = "\
+Trajectory files:
+  *.cbor  one Trajectory, as skillbus_bus::codec writes it.
+  other   CSV with a header row:
+          episode             rows of one episode are consecutive and form one trajectory
+          t                   (optional) the step index, not a state variable
+          action              a discrete action index, or
+          action_0, action_1  the components of a continuous action
+          reward              the reward of the step
+          every other column  a state variable, in header order
+          One row per state; the last row of an episode is its final state (its action and
+          reward are ignored and may be empty). `skillbus demo pinball` writes this format.
+  Example:
+          episode,x,y,xdot,ydot,action,reward
+          0,0.2,0.9,0,0,3,-5
+          0,0.2,0.9,0,0.05,3,-5
+          0,0.21,0.88,0,0.1,,
+
+Parameters (--params): JSON SegmentParams; a field left out takes its default, e.g.
+  {\"noise_variance\": 25.0, \"noise_scale\": 1e-4, \"expected_length\": 50}
+  noise_variance, noise_scale  σ_v² and β_v of the noise prior (seed footnote 2)
+  noise_prior                  \"mode\" (default: σ_v² is the prior's mode, v = β_v/σ_v²) or
+                               \"literal\" (the footnote as printed; improper, over-segments)
+  weight_scale                 δ of the weight prior w ~ N(0, σ²δ²I)
+  The Fourier bases scale each abstraction's variables over its bounds; the cosine basis is
+  flat at both ends, so give bounds a margin (about a quarter of the range) beyond the values
+  a variable takes where a value function is still sloped. See docs/decisions/cst-noise-prior.md.";
+
 /// Why a file could not be read or written.
 #[derive(Debug, thiserror::Error)]
 pub enum FileError {

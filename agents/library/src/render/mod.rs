@@ -1,10 +1,12 @@
 //! Library answers rendered for people, as strings the CLI prints: aligned tables, a skill's
-//! details, indented trees, and the one-line JSON summaries of `--json`.
+//! details, indented trees, the one-line JSON summaries of `--json`, and `library check`.
 
+mod check;
 mod detail;
 mod rows;
 mod tree;
 
+pub use check::{check, check_json};
 pub use detail::show;
 pub use rows::{
     APPLICABLE_HEADER, ENVS_HEADER, LIST_HEADER, STATS_HEADER, applicable_row, applicable_summary,
