@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{Context, Result, bail};
-use clap::{Args, Subcommand, ValueEnum};
+use clap::{Args, Subcommand};
 use skillbus_abstraction::table;
 use skillbus_bus::msg::{
     LibrarySource, SampleCount, SelectionParams, SelectionReply, SelectionSetup,
@@ -21,6 +21,7 @@ use skillbus_services::abstraction::{RemoteSession, select_once, until_served};
 use skillbus_sim::playroom::SamplePolicy;
 
 use super::BusArgs;
+use super::sim::PolicyArg;
 
 #[derive(Debug, Subcommand)]
 pub enum AbstractionCommand {
@@ -79,12 +80,6 @@ pub struct SelectArgs {
     /// Seconds to wait for each answer.
     #[arg(long, default_value_t = 10.0)]
     pub timeout: f64,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum PolicyArg {
-    Optimal,
-    Random,
 }
 
 #[derive(Debug, Args)]
@@ -184,10 +179,7 @@ fn select(bus_args: &BusArgs, a: SelectArgs) -> Result<()> {
 }
 
 fn sample(a: SampleArgs) -> Result<()> {
-    let policy = match a.policy {
-        PolicyArg::Optimal => SamplePolicy::Optimal,
-        PolicyArg::Random => SamplePolicy::Random,
-    };
+    let policy: SamplePolicy = a.policy.into();
     let samples = PlayroomSamples {
         target: target_named(&a.target)?,
         policy,

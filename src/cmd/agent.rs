@@ -6,7 +6,9 @@ use std::time::Duration;
 use anyhow::Result;
 use clap::{Args, Subcommand};
 use skillbus_learn::FlatConfig;
-use skillbus_services::agent::{ChainingRun, FlatRun, RandomRun, Remote};
+use skillbus_services::agent::{
+    CHAINING_HEADER, ChainingRun, FLAT_HEADER, FlatRun, RANDOM_HEADER, RandomRun, Remote,
+};
 
 use super::BusArgs;
 use super::chaining_args::ChainingArgs;
@@ -150,14 +152,8 @@ fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
         max_steps: a.max_steps,
         seed: a.seed,
     };
-    println!("episode  return      steps  end        steps/s");
-    run.run(&bus, |d| {
-        let (e, r, rate) = (d.episode, d.report, d.steps_per_second);
-        println!(
-            "{e:>7}  {:>10.1}  {:>5}  {:<9}  {rate:>8.0}",
-            r.ret, r.steps, r.end
-        );
-    })?;
+    println!("{RANDOM_HEADER}");
+    run.run(&bus, |d| println!("{}", RandomRun::line(d)))?;
     Ok(())
 }
 
@@ -170,11 +166,8 @@ fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
         seed: a.seed,
         agent: a.agent,
     };
-    println!("episode  return      steps  steps/s");
-    run.run(&bus, |d| {
-        let (e, r, rate) = (d.episode, d.report, d.steps_per_second);
-        println!("{e:>7}  {:>10.1}  {:>5}  {rate:>8.0}", r.ret, r.steps);
-    })?;
+    println!("{FLAT_HEADER}");
+    run.run(&bus, |d| println!("{}", FlatRun::line(d)))?;
     Ok(())
 }
 
@@ -188,14 +181,7 @@ fn chaining(bus_args: &BusArgs, a: ChainingAgentArgs) -> Result<()> {
         agent: a.agent,
         announce_every: a.announce_every,
     };
-    println!("episode  return      steps  options  steps/s");
-    run.run(&bus, |d| {
-        let (e, r, rate) = (d.episode, &d.report.record, d.steps_per_second);
-        let used: u32 = r.options_used.iter().map(|(_, n)| n).sum();
-        println!(
-            "{e:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
-            r.ret, r.steps
-        );
-    })?;
+    println!("{CHAINING_HEADER}");
+    run.run(&bus, |d| println!("{}", ChainingRun::line(d)))?;
     Ok(())
 }

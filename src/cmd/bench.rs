@@ -61,28 +61,15 @@ fn bench_bus(a: BusBenchArgs) -> Result<()> {
          in two processes (loopback TCP); medians",
         a.messages
     );
-    let t = h.throughputs(a.messages, rounds)?;
-    for (kind, received, n) in &t.short {
-        println!("  ({kind:?}: received {received} of {n})");
+    for line in h.throughputs(a.messages, rounds)?.lines() {
+        println!("{line}");
     }
-    let (raw8, raw_eq, typed, eq) = (t.raw8, t.raw_equal, t.typed, t.transition_bytes);
-    println!("  raw zenoh, 8-byte payload         {raw8:>10.0} msg/s");
-    println!("  raw zenoh, {eq}-byte payload       {raw_eq:>10.0} msg/s");
-    println!(
-        "  skillbus Transition ({eq} bytes)   {typed:>10.0} msg/s  = {:.0} % of raw same size, {:.0} % of raw 8-byte",
-        100.0 * typed / raw_eq,
-        100.0 * typed / raw8
-    );
     println!(
         "round trip: {} queries per run, {rounds} interleaved runs each; medians",
         a.round_trips
     );
-    let r = h.round_trips(a.round_trips, rounds)?;
-    let (raw, env) = (r.raw_us, r.env_us);
-    println!("  raw zenoh query (8-byte reply)   {raw:>7.1} µs");
-    println!(
-        "  RemoteEnv step (Pinball)         {env:>7.1} µs  = {:.2}× raw",
-        env / raw
-    );
+    for line in h.round_trips(a.round_trips, rounds)?.lines() {
+        println!("{line}");
+    }
     Ok(())
 }

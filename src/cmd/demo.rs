@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use skillbus_demo::{DemoConfig, PlannerConfig};
-use skillbus_experiments::studies::demo_pinball::PinballDemos;
+use skillbus_experiments::studies::demo_pinball::{DEMO_HEADER, PinballDemos, demo_line};
 use skillbus_sim::pinball::PinballConfig;
 
 use super::sim::RulesArg;
@@ -81,23 +81,9 @@ fn pinball(a: &PinballDemoArgs) -> Result<()> {
         seed: a.seed,
         out: a.out.clone(),
     };
-    println!("episode  start  steps   return  goal  seconds");
-    let mut episode = 0;
-    let written = study.run(&mut |d, wall| {
-        println!(
-            "{episode:>7}  {:>5}  {:>5}  {:>7}  {:>4}  {wall:>7.2}",
-            d.start,
-            d.steps(),
-            d.total_return(),
-            if d.reached_goal() { "yes" } else { "no" },
-        );
-        episode += 1;
-    })?;
-    let (n, total) = (written.demonstrations, written.wall);
-    println!(
-        "{n} demonstrations in {total:.1} s ({:.2} s each)",
-        total / n.max(1) as f64
-    );
+    println!("{DEMO_HEADER}");
+    let written = study.run(&mut |e, d, wall| println!("{}", demo_line(e, d, wall)))?;
+    println!("{}", written.line());
     for p in written.files {
         println!("wrote {}", p.display());
     }

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use skillbus_services::agent::{PlayroomRun, SelectionWhere};
+use skillbus_services::agent::{PLAYROOM_HEADER, PlayroomRun, SelectionWhere};
 
 use super::BusArgs;
 use super::agent::RemoteArgs;
@@ -61,23 +61,10 @@ pub fn playroom(bus_args: &BusArgs, a: PlayroomAgentArgs) -> Result<()> {
         seed: a.seed,
         agent: a.agent,
     };
-    println!("episode  return        steps  solved  options  steps/s");
+    println!("{PLAYROOM_HEADER}");
     run.run(&bus, |d| {
-        let (e, report, rate) = (d.episode, d.report, d.steps_per_second);
-        let rec = &report.record;
-        let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
-        println!(
-            "{e:>7}  {:>12.1}  {:>7}  {:>6}  {used:>7}  {rate:>8.0}",
-            rec.ret, rec.steps, report.solved
-        );
-        for o in &report.changes.created {
-            println!("         created option {o}");
-        }
-        for s in &report.changes.switches {
-            println!(
-                "         option {}: {} → {} (confidence {:.3}, {} trajectories)",
-                s.option, s.from, s.to, s.confidence, s.trajectories
-            );
+        for line in PlayroomRun::lines(d) {
+            println!("{line}");
         }
     })?;
     Ok(())

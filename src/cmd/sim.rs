@@ -1,11 +1,12 @@
-//! `skillbus sim …`: serve a simulator on the bus until Ctrl-C/SIGTERM.
+//! `skillbus sim …`: serve a simulator on the bus until Ctrl-C/SIGTERM; the simulators' value
+//! flags (rules, sample policies) other commands share.
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
-use skillbus_bus::env::serve_env;
+use skillbus_bus::env::serve_until;
 use skillbus_bus::{Env, Name};
 use skillbus_sim::pinball::{Pinball, PinballConfig, PinballOptions, Rules};
-use skillbus_sim::playroom::{Playroom, PlayroomOptions};
+use skillbus_sim::playroom::{Playroom, PlayroomOptions, SamplePolicy};
 
 use super::BusArgs;
 
@@ -56,6 +57,22 @@ pub struct PlayroomArgs {
     pub max_steps: Option<u64>,
 }
 
+/// The policy of Playroom sample trajectories.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PolicyArg {
+    Optimal,
+    Random,
+}
+
+impl From<PolicyArg> for SamplePolicy {
+    fn from(p: PolicyArg) -> SamplePolicy {
+        match p {
+            PolicyArg::Optimal => SamplePolicy::Optimal,
+            PolicyArg::Random => SamplePolicy::Random,
+        }
+    }
+}
+
 impl From<RulesArg> for Rules {
     fn from(r: RulesArg) -> Rules {
         match r {
@@ -76,14 +93,10 @@ fn pinball(bus_args: &BusArgs, a: PinballArgs) -> Result<()> {
     let name = Name::new("env", a.name.clone())?;
     let config = PinballConfig::resolve(&a.config)
         .with_context(|| format!("loading Pinball configuration {}", a.config))?;
-    let rules = match a.rules {
-        RulesArg::Java => Rules::Java,
-        RulesArg::Rlpy => Rules::Rlpy,
-    };
     let env = Pinball::new(
         config,
         PinballOptions {
-            rules,
+            rules: a.rules.into(),
             seed: a.seed,
             max_steps: a.max_steps,
         },
@@ -100,26 +113,14 @@ fn playroom(bus_args: &BusArgs, a: PlayroomArgs) -> Result<()> {
     serve(bus_args, &name, env, "the Continuous Playroom")
 }
 
-/// Serves `env` as `name` until Ctrl-C/SIGTERM, then logs the counts and closes the bus.
+/// Serves `env` as `name` until Ctrl-C/SIGTERM, then closes the bus.
 fn serve<E>(bus_args: &BusArgs, name: &Name, env: E, what: &str) -> Result<()>
 where
     E: Env + Send + 'static,
 {
     let shutdown = crate::signal::shutdown_channel()?;
     let (bus, _presence) = bus_args.open_as("sim")?;
-    let served = serve_env(&bus, name, env).context("serving the environment")?;
-    tracing::info!(
-        "serving {what} as env {name} on {}",
-        bus.keys().sim_step(name)
-    );
-    let _ = shutdown.recv();
-    let stats = served.stats();
-    tracing::info!(
-        resets = stats.resets.load(std::sync::atomic::Ordering::Relaxed),
-        steps = stats.steps.load(std::sync::atomic::Ordering::Relaxed),
-        "shutting down"
-    );
-    drop(served);
+    serve_until(&bus, name, env, what, &shutdown).context("serving the environment")?;
     bus.close()?;
     Ok(())
 }

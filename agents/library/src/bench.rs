@@ -59,6 +59,37 @@ pub struct Applicability {
     pub latency: Latency,
 }
 
+impl Latency {
+    /// `p50 X ms  p99 Y ms`.
+    pub fn text(&self) -> String {
+        let ms = |d: Duration| format!("{:.2} ms", d.as_secs_f64() * 1e3);
+        format!("p50 {}  p99 {}", ms(self.p50), ms(self.p99))
+    }
+}
+
+impl Sequential {
+    /// The report line of the writes one at a time.
+    pub fn line(&self) -> String {
+        format!(
+            "acknowledged writes, 1 in flight:  {:>8.0} /s   latency {}",
+            self.per_second,
+            self.latency.text()
+        )
+    }
+}
+
+impl Applicability {
+    /// The report line of the queries.
+    pub fn line(&self) -> String {
+        format!(
+            "applicable over {} skills (best 10 returned, {:.0} accept on average): {}",
+            self.candidates,
+            self.mean_accepted,
+            self.latency.text()
+        )
+    }
+}
+
 /// A store process on a private bus, and a client of it; the store is stopped (SIGTERM) and
 /// reaped on drop.
 #[derive(Debug)]

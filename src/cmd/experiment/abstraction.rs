@@ -5,30 +5,15 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Result;
-use clap::{Args, ValueEnum};
+use clap::Args;
 use skillbus_abstraction::{DEFAULT_ETA, SampleCount};
 use skillbus_experiments::Progress;
+
+use super::super::sim::PolicyArg;
 use skillbus_experiments::studies::abstraction_selection::{
     AccuracyStudy, ConfidenceStudy, Selection, abstraction_accuracy as accuracy,
     abstraction_confidence as confidence,
 };
-use skillbus_sim::playroom::SamplePolicy;
-
-/// The sample policy of a condition.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum PolicyArg {
-    Optimal,
-    Random,
-}
-
-impl From<PolicyArg> for SamplePolicy {
-    fn from(p: PolicyArg) -> SamplePolicy {
-        match p {
-            PolicyArg::Optimal => SamplePolicy::Optimal,
-            PolicyArg::Random => SamplePolicy::Random,
-        }
-    }
-}
 
 /// What both selection experiments share.
 #[derive(Debug, Args)]

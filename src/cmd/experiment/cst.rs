@@ -52,7 +52,7 @@ pub struct DemoArgs {
     /// How σ_v² and β_v become σ² ~ InvGamma(v/2, u/2): `mode` (σ_v² its mode, v = β_v/σ_v²)
     /// or `literal` (footnote 2 as printed: v = β_v/σ_v² − 1 ≈ −1, improper; on these
     /// demonstrations every step becomes its own segment).
-    #[arg(long, default_value = "mode", value_parser = parse_reading)]
+    #[arg(long, default_value = "mode")]
     pub noise_prior: NoisePriorReading,
     /// δ of the weight prior w ~ N(0, σ²δ²I). The seed's 10⁻⁴ read as D's diagonal is 100;
     /// that puts a prior sd of 1500 on the constant weight, and a segment reaching the goal
@@ -90,15 +90,6 @@ impl DemoArgs {
     }
 }
 
-/// `mode` or `literal`.
-fn parse_reading(s: &str) -> std::result::Result<NoisePriorReading, String> {
-    match s {
-        "mode" => Ok(NoisePriorReading::Mode),
-        "literal" => Ok(NoisePriorReading::Literal),
-        _ => Err(format!("`{s}`: expected `mode` or `literal`")),
-    }
-}
-
 pub fn pinball_cst(a: PinballCstArgs) -> Result<()> {
     let (table, rules) = a.table.load()?;
     let study = PinballCst {
@@ -109,27 +100,7 @@ pub fn pinball_cst(a: PinballCstArgs) -> Result<()> {
         seed: a.seed,
         out: a.out,
     };
-    let files = study.run(&mut |r: &PairReport<'_>| {
-        let lens = |c: usize| -> Vec<String> {
-            let l: Vec<String> = r.tree.chains[c].iter().map(|s| s.len().to_string()).collect();
-            if l.len() > 12 {
-                vec![format!("{} segments", l.len())]
-            } else {
-                l
-            }
-        };
-        println!(
-            "pair {}: {} steps → segments [{}], {} steps → segments [{}]; {} skills in the tree ({} roots); {:.2} s",
-            r.pair,
-            r.trajectories[0].rewards.len(),
-            lens(0).join(" "),
-            r.trajectories[1].rewards.len(),
-            lens(1).join(" "),
-            r.tree.tree.nodes().len(),
-            r.tree.tree.roots().len(),
-            r.wall,
-        );
-    })?;
+    let files = study.run(&mut |r: &PairReport<'_>| println!("{}", r.line()))?;
     for p in files {
         println!("wrote {}", p.display());
     }

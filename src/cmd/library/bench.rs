@@ -1,11 +1,9 @@
 //! `skillbus library bench`: the flags and the printing of the store benchmark
 //! (`skillbus_library::bench`: a store in a child process, written to and queried from here).
 
-use std::time::Duration;
-
 use anyhow::{Context, Result};
 use clap::Args;
-use skillbus_library::bench::{BenchStore, Latency};
+use skillbus_library::bench::BenchStore;
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
@@ -37,12 +35,7 @@ pub fn run(a: BenchArgs) -> Result<()> {
         BenchStore::skill_bytes()?
     );
     let seq = a.sequential.min(a.skills);
-    let s = store.write_sequential(seq)?;
-    println!(
-        "acknowledged writes, 1 in flight:  {:>8.0} /s   latency {}",
-        s.per_second,
-        latency(s.latency)
-    );
+    println!("{}", store.write_sequential(seq)?.line());
     if a.skills > seq {
         let rate = store.write_concurrent(seq, a.skills, a.concurrency)?;
         println!(
@@ -50,22 +43,10 @@ pub fn run(a: BenchArgs) -> Result<()> {
             a.concurrency
         );
     }
-    let q = store.applicable(a.queries)?;
-    println!(
-        "applicable over {} skills (best 10 returned, {:.0} accept on average): {}",
-        q.candidates,
-        q.mean_accepted,
-        latency(q.latency)
-    );
+    println!("{}", store.applicable(a.queries)?.line());
     store.close()?;
     if a.db.is_none() {
         let _ = std::fs::remove_dir_all(&tmp);
     }
     Ok(())
-}
-
-/// `p50 X ms  p99 Y ms`.
-fn latency(l: Latency) -> String {
-    let ms = |d: Duration| format!("{:.2} ms", d.as_secs_f64() * 1e3);
-    format!("p50 {}  p99 {}", ms(l.p50), ms(l.p99))
 }

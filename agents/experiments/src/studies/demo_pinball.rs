@@ -38,12 +38,12 @@ pub struct DemosWritten {
 }
 
 impl PinballDemos {
-    /// Plans every demonstration (index by index, start by start), calling `on_demo` with each
-    /// and its planning time in seconds, then writes the files.
+    /// Plans every demonstration (index by index, start by start), calling `on_demo` with its
+    /// number, itself and its planning time in seconds, then writes the files.
     ///
     /// # Errors
     /// The planner cannot be set up, a demonstration fails, or a file cannot be written.
-    pub fn run(&self, on_demo: &mut dyn FnMut(&Demonstration, f64)) -> Result<DemosWritten> {
+    pub fn run(&self, on_demo: &mut dyn FnMut(usize, &Demonstration, f64)) -> Result<DemosWritten> {
         let geometry = self.table.geometry();
         let starts = self.table.starts().len();
         let demonstrator = PinballDemonstrator::new(self.table.clone(), self.rules, self.config)?;
@@ -56,7 +56,7 @@ impl PinballDemos {
                 let t0 = Instant::now();
                 let d = demonstrator.demonstrate(start, index, self.seed)?;
                 let wall = t0.elapsed().as_secs_f64();
-                on_demo(&d, wall);
+                on_demo(demos.len(), &d, wall);
                 demos.push(d);
                 walls.push(wall);
             }
@@ -78,6 +78,31 @@ impl PinballDemos {
             wall: walls.iter().sum(),
             files,
         })
+    }
+}
+
+/// The header of the lines [`demo_line`] makes.
+pub const DEMO_HEADER: &str = "episode  start  steps   return  goal  seconds";
+
+/// The printed line of demonstration number `episode`, planned in `wall` seconds.
+pub fn demo_line(episode: usize, d: &Demonstration, wall: f64) -> String {
+    format!(
+        "{episode:>7}  {:>5}  {:>5}  {:>7}  {:>4}  {wall:>7.2}",
+        d.start,
+        d.steps(),
+        d.total_return(),
+        if d.reached_goal() { "yes" } else { "no" },
+    )
+}
+
+impl DemosWritten {
+    /// The summary line: how many, in how long.
+    pub fn line(&self) -> String {
+        let (n, total) = (self.demonstrations, self.wall);
+        format!(
+            "{n} demonstrations in {total:.1} s ({:.2} s each)",
+            total / n.max(1) as f64
+        )
     }
 }
 

@@ -56,6 +56,35 @@ pub struct PairReport<'a> {
     pub wall: f64,
 }
 
+impl PairReport<'_> {
+    /// The line printed for the pair: each demonstration's steps and segment lengths (their
+    /// count beyond 12), the tree's skills and roots, the time.
+    pub fn line(&self) -> String {
+        let lens = |c: usize| -> Vec<String> {
+            let l: Vec<String> = self.tree.chains[c]
+                .iter()
+                .map(|s| s.len().to_string())
+                .collect();
+            if l.len() > 12 {
+                vec![format!("{} segments", l.len())]
+            } else {
+                l
+            }
+        };
+        format!(
+            "pair {}: {} steps → segments [{}], {} steps → segments [{}]; {} skills in the tree ({} roots); {:.2} s",
+            self.pair,
+            self.trajectories[0].rewards.len(),
+            lens(0).join(" "),
+            self.trajectories[1].rewards.len(),
+            lens(1).join(" "),
+            self.tree.tree.nodes().len(),
+            self.tree.tree.roots().len(),
+            self.wall,
+        )
+    }
+}
+
 /// The study: the pairs, the segmentation settings, the table they were demonstrated on.
 #[derive(Debug, Clone)]
 pub struct PinballCst {

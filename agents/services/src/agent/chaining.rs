@@ -25,7 +25,20 @@ pub struct ChainingRun {
     pub announce_every: u64,
 }
 
+/// The header of the lines [`ChainingRun::line`] makes.
+pub const CHAINING_HEADER: &str = "episode  return      steps  options  steps/s";
+
 impl ChainingRun {
+    /// The printed line of an episode (options: executions started).
+    pub fn line(d: &Done<'_, EpisodeReport>) -> String {
+        let (e, r, rate) = (d.episode, &d.report.record, d.steps_per_second);
+        let used: u32 = r.options_used.iter().map(|(_, n)| n).sum();
+        format!(
+            "{e:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
+            r.ret, r.steps
+        )
+    }
+
     /// Learns for every episode, publishing each and announcing the skills due.
     pub fn run(
         &self,

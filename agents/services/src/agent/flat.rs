@@ -21,7 +21,16 @@ pub struct FlatRun {
     pub agent: String,
 }
 
+/// The header of the lines [`FlatRun::line`] makes.
+pub const FLAT_HEADER: &str = "episode  return      steps  steps/s";
+
 impl FlatRun {
+    /// The printed line of an episode.
+    pub fn line(d: &Done<'_, EpisodeRecord>) -> String {
+        let (e, r, rate) = (d.episode, d.report, d.steps_per_second);
+        format!("{e:>7}  {:>10.1}  {:>5}  {rate:>8.0}", r.ret, r.steps)
+    }
+
     /// Learns for every episode, publishing each.
     pub fn run(
         &self,

@@ -13,10 +13,10 @@ use std::time::Duration;
 use skillbus_bus::env::RemoteEnv;
 use skillbus_bus::{Bus, BusError, EnvError, KeyError, Name};
 
-pub use chaining::ChainingRun;
-pub use flat::FlatRun;
-pub use playroom::{PlayroomRun, SelectionWhere};
-pub use random::{RandomEpisode, RandomRun};
+pub use chaining::{CHAINING_HEADER, ChainingRun};
+pub use flat::{FLAT_HEADER, FlatRun};
+pub use playroom::{PLAYROOM_HEADER, PlayroomRun, SelectionWhere};
+pub use random::{RANDOM_HEADER, RandomEpisode, RandomRun};
 
 /// Which environment to drive and how patient to be with it.
 #[derive(Debug, Clone, PartialEq)]

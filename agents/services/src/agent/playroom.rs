@@ -41,7 +41,32 @@ pub struct PlayroomRun {
     pub agent: String,
 }
 
+/// The header of the lines [`PlayroomRun::lines`] makes.
+pub const PLAYROOM_HEADER: &str = "episode  return        steps  solved  options  steps/s";
+
 impl PlayroomRun {
+    /// The printed lines of an episode: its line, then one per option created and per
+    /// commitment or switch of a selection.
+    pub fn lines(d: &Done<'_, EpisodeReport>) -> Vec<String> {
+        let (e, report, rate) = (d.episode, d.report, d.steps_per_second);
+        let rec = &report.record;
+        let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
+        let mut lines = vec![format!(
+            "{e:>7}  {:>12.1}  {:>7}  {:>6}  {used:>7}  {rate:>8.0}",
+            rec.ret, rec.steps, report.solved
+        )];
+        for o in &report.changes.created {
+            lines.push(format!("         created option {o}"));
+        }
+        for s in &report.changes.switches {
+            lines.push(format!(
+                "         option {}: {} → {} (confidence {:.3}, {} trajectories)",
+                s.option, s.from, s.to, s.confidence, s.trajectories
+            ));
+        }
+        lines
+    }
+
     /// Learns for every episode, publishing each.
     pub fn run(
         &self,

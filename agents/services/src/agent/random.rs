@@ -29,7 +29,19 @@ pub struct RandomEpisode {
     pub end: &'static str,
 }
 
+/// The header of the lines [`RandomRun::line`] makes.
+pub const RANDOM_HEADER: &str = "episode  return      steps  end        steps/s";
+
 impl RandomRun {
+    /// The printed line of an episode.
+    pub fn line(d: &Done<'_, RandomEpisode>) -> String {
+        let (e, r, rate) = (d.episode, d.report, d.steps_per_second);
+        format!(
+            "{e:>7}  {:>10.1}  {:>5}  {:<9}  {rate:>8.0}",
+            r.ret, r.steps, r.end
+        )
+    }
+
     /// Runs every episode, publishing each on `metrics/random/episodes`.
     pub fn run(
         &self,

@@ -18,6 +18,20 @@ pub struct RoundTrips {
     pub env_us: f64,
 }
 
+impl RoundTrips {
+    /// The report: a line per kind, the `RemoteEnv` step against the raw query.
+    pub fn lines(&self) -> Vec<String> {
+        let (raw, env) = (self.raw_us, self.env_us);
+        vec![
+            format!("  raw zenoh query (8-byte reply)   {raw:>7.1} µs"),
+            format!(
+                "  RemoteEnv step (Pinball)         {env:>7.1} µs  = {:.2}× raw",
+                env / raw
+            ),
+        ]
+    }
+}
+
 impl Harness {
     /// `rounds` interleaved runs of `n` round trips of each kind.
     pub fn round_trips(&self, n: u64, rounds: usize) -> Result<RoundTrips, BenchError> {

@@ -26,6 +26,32 @@ pub struct Throughputs {
     pub short: Vec<(PeerKind, u64, u64)>,
 }
 
+impl Throughputs {
+    /// The report: a line per run that fell short, then one per kind, the typed Transitions
+    /// against raw Zenoh of the same and of 8-byte payloads.
+    pub fn lines(&self) -> Vec<String> {
+        let mut lines: Vec<String> = self
+            .short
+            .iter()
+            .map(|(kind, received, n)| format!("  ({kind:?}: received {received} of {n})"))
+            .collect();
+        let (raw8, raw_eq, typed, eq) =
+            (self.raw8, self.raw_equal, self.typed, self.transition_bytes);
+        lines.push(format!(
+            "  raw zenoh, 8-byte payload         {raw8:>10.0} msg/s"
+        ));
+        lines.push(format!(
+            "  raw zenoh, {eq}-byte payload       {raw_eq:>10.0} msg/s"
+        ));
+        lines.push(format!(
+            "  skillbus Transition ({eq} bytes)   {typed:>10.0} msg/s  = {:.0} % of raw same size, {:.0} % of raw 8-byte",
+            100.0 * typed / raw_eq,
+            100.0 * typed / raw8
+        ));
+        lines
+    }
+}
+
 impl Harness {
     /// `rounds` interleaved runs of `messages` messages of each kind.
     pub fn throughputs(&self, messages: u64, rounds: usize) -> Result<Throughputs, BenchError> {

@@ -5,7 +5,7 @@ mod remote;
 mod serve;
 
 pub use remote::RemoteEnv;
-pub use serve::{ServedEnv, serve_env};
+pub use serve::{ServedEnv, serve_env, serve_until};
 pub use skillbus_wire::env::{Env, EnvError};
 
 /// The bus failure inside `err`, when a [`RemoteEnv`] call failed on the transport.

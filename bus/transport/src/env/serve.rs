@@ -35,6 +35,33 @@ impl ServedEnv {
     }
 }
 
+/// Serves `env` (described as `what` in the log) as `name` until `shutdown` receives or its
+/// sender is gone, then logs the counts.
+pub fn serve_until<E>(
+    bus: &Bus,
+    name: &Name,
+    env: E,
+    what: &str,
+    shutdown: &std::sync::mpsc::Receiver<()>,
+) -> Result<(), BusError>
+where
+    E: Env + Send + 'static,
+{
+    let served = serve_env(bus, name, env)?;
+    tracing::info!(
+        "serving {what} as env {name} on {}",
+        bus.keys().sim_step(name)
+    );
+    let _ = shutdown.recv();
+    let stats = served.stats();
+    tracing::info!(
+        resets = stats.resets.load(Ordering::Relaxed),
+        steps = stats.steps.load(Ordering::Relaxed),
+        "shutting down"
+    );
+    Ok(())
+}
+
 /// The served environment and where its current episode is.
 struct Served<E> {
     env: E,

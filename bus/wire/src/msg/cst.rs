@@ -30,6 +30,19 @@ pub enum NoisePriorReading {
     Literal,
 }
 
+/// `mode` or `literal`.
+impl std::str::FromStr for NoisePriorReading {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<NoisePriorReading, String> {
+        match s {
+            "mode" => Ok(NoisePriorReading::Mode),
+            "literal" => Ok(NoisePriorReading::Literal),
+            _ => Err(format!("`{s}`: expected `mode` or `literal`")),
+        }
+    }
+}
+
 /// Segmenter and merge parameters. [`Default`] gives the seed's Pinball values (§5.3): k = 100,
 /// N = 50 and M = 30 (the seed's "N = 30, M = 50" swapped: M < N), a full 1st-order Fourier
 /// basis for segmentation and a full 3rd-order one for merging, σ_v² = 15², β_v = 10⁻⁴,
@@ -151,5 +164,13 @@ mod tests {
         assert_eq!(d.noise_prior, NoisePriorReading::Mode);
         let e = serde_json::from_str::<SegmentParams>("{\n\"noise_prior\": \"flat\"}").unwrap_err();
         assert!(e.to_string().contains("flat") && e.line() == 2, "{e}");
+    }
+
+    #[test]
+    fn prior_readings_parse_by_name() {
+        assert_eq!("mode".parse(), Ok(NoisePriorReading::Mode));
+        assert_eq!("literal".parse(), Ok(NoisePriorReading::Literal));
+        let e = "flat".parse::<NoisePriorReading>().unwrap_err();
+        assert_eq!(e, "`flat`: expected `mode` or `literal`");
     }
 }
