@@ -8,7 +8,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
-use skillbus_bus::{Bus, BusConfig, BusError, CodecError, KeyError, Name};
+use skillbus_bus::private::PrivateBus;
+use skillbus_bus::{Bus, BusError, CodecError};
 
 use crate::params::Filter;
 use crate::service::{ClientError, LibraryClient};
@@ -20,13 +21,9 @@ pub enum BenchError {
     #[error(transparent)]
     Bus(#[from] BusError),
     #[error(transparent)]
-    Key(#[from] KeyError),
-    #[error(transparent)]
     Codec(#[from] CodecError),
     #[error(transparent)]
     Client(#[from] ClientError),
-    #[error("the bench session has no locator")]
-    NoLocator,
     #[error("starting the store")]
     Spawn(#[source] std::io::Error),
     #[error("the store did not come up within 30 s")]
@@ -113,26 +110,10 @@ impl BenchStore {
     /// Starts `program` (which must take the `skillbus` command line: bus flags, then `library
     /// serve …`) on database `db`, and waits until it answers; registers Pinball's spec.
     pub fn start(program: &Path, db: &Path) -> Result<BenchStore, BenchError> {
-        let ns = format!("library-bench-{}", std::process::id());
-        let bus = Bus::open(&BusConfig {
-            namespace: Name::new("namespace", ns.clone())?,
-            listen: vec!["tcp/127.0.0.1:0".to_owned()],
-            ..BusConfig::default()
-        })?;
-        let locator = bus
-            .locators()
-            .into_iter()
-            .next()
-            .ok_or(BenchError::NoLocator)?;
+        let private = PrivateBus::open(&format!("library-bench-{}", std::process::id()))?;
+        let bus = private.bus.clone();
         let child = Command::new(program)
-            .args([
-                "--namespace",
-                &ns,
-                "--connect",
-                &locator,
-                "--listen",
-                "tcp/127.0.0.1:0",
-            ])
+            .args(private.child_flags())
             .args([
                 "library",
                 "serve",

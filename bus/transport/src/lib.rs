@@ -8,6 +8,7 @@ pub mod endpoints;
 pub mod env;
 mod error;
 pub mod presence;
+pub mod private;
 pub mod ps;
 pub mod session;
 

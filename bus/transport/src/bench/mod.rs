@@ -80,8 +80,6 @@ pub enum BenchError {
     Zenoh(String),
     #[error("no reply: {0}")]
     NoReply(String),
-    #[error("the bench session has no locator")]
-    NoLocator,
     #[error("spawning the bench peer")]
     Spawn(#[source] std::io::Error),
     #[error("no messages received for {0:?}")]

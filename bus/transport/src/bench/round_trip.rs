@@ -55,7 +55,7 @@ impl Harness {
         if kind == PeerKind::Env {
             let name = Name::new("env", "bench")?;
             let mut env = RemoteEnv::connect(
-                &self.bus,
+                &self.private.bus,
                 &name,
                 Duration::from_secs(20),
                 Duration::from_secs(5),
@@ -74,6 +74,7 @@ impl Harness {
             }
         } else {
             let querier = self
+                .private
                 .bus
                 .session()
                 .declare_querier(key.clone())

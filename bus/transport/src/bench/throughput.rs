@@ -99,15 +99,19 @@ impl Harness {
         let _raw_sub;
         let _typed_sub;
         if kind == PeerKind::Typed {
-            _typed_sub = Some(self.bus.subscribe::<Transition, _>(key.clone(), move |u| {
-                if let Update::Put { value, .. } = u {
-                    std::hint::black_box(value);
-                    on_msg();
-                }
-            })?);
+            _typed_sub = Some(self.private.bus.subscribe::<Transition, _>(
+                key.clone(),
+                move |u| {
+                    if let Update::Put { value, .. } = u {
+                        std::hint::black_box(value);
+                        on_msg();
+                    }
+                },
+            )?);
         } else {
             _raw_sub = Some(
-                self.bus
+                self.private
+                    .bus
                     .session()
                     .declare_subscriber(key.clone())
                     .callback(move |s| {

@@ -1,0 +1,50 @@
+//! A private bus: a session on a namespace of its own that listens only on an ephemeral
+//! loopback port, and the flags that connect a child process to it (the benchmarks' peers and
+//! store processes).
+
+use crate::BusError;
+use crate::keys::Name;
+use crate::session::{Bus, BusConfig};
+
+/// A session no other process joins unless given [`PrivateBus::child_flags`].
+#[derive(Debug)]
+pub struct PrivateBus {
+    pub bus: Bus,
+    pub namespace: String,
+    /// The loopback endpoint the session listens on.
+    pub locator: String,
+}
+
+impl PrivateBus {
+    /// Opens a session on `namespace` listening on `tcp/127.0.0.1:0` (no rendezvous port).
+    pub fn open(namespace: &str) -> Result<PrivateBus, BusError> {
+        let bus = Bus::open(&BusConfig {
+            namespace: Name::new("namespace", namespace)?,
+            listen: vec!["tcp/127.0.0.1:0".to_owned()],
+            ..BusConfig::default()
+        })?;
+        let locator = bus
+            .locators()
+            .into_iter()
+            .next()
+            .ok_or_else(|| BusError::Open("the session has no locator".into()))?;
+        Ok(PrivateBus {
+            bus,
+            namespace: namespace.to_owned(),
+            locator,
+        })
+    }
+
+    /// The `skillbus` flags that join a child to this bus: the namespace, a connection to the
+    /// locator, and an ephemeral loopback listener of its own.
+    pub fn child_flags(&self) -> [String; 6] {
+        [
+            "--namespace".to_owned(),
+            self.namespace.clone(),
+            "--connect".to_owned(),
+            self.locator.clone(),
+            "--listen".to_owned(),
+            "tcp/127.0.0.1:0".to_owned(),
+        ]
+    }
+}
