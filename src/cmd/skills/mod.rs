@@ -7,11 +7,10 @@ use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use skillbus_bus::msg::{ApplicableSkill, EnvEntry, LibraryStats, SkillRecord};
 use skillbus_library::export::Export;
 use skillbus_library::params::{Filter, parse_state};
-use skillbus_library::render;
-use skillbus_library::service::{Exported, LibraryClient};
+use skillbus_library::render::{self, listing};
+use skillbus_library::service::LibraryClient;
 
 use super::BusArgs;
 
@@ -176,27 +175,6 @@ pub fn run(bus_args: &BusArgs, args: SkillsArgs) -> Result<ExitCode> {
     code
 }
 
-/// Prints one JSON line per item, or the table of their rows.
-fn print_all<T>(
-    items: &[T],
-    json: bool,
-    to_json: impl Fn(&T) -> Result<String>,
-    header: &[&str],
-    row: impl Fn(&T) -> Vec<String>,
-) -> Result<()> {
-    if json {
-        for i in items {
-            println!("{}", to_json(i)?);
-        }
-    } else {
-        print!(
-            "{}",
-            render::table(header, &items.iter().map(row).collect::<Vec<_>>())
-        );
-    }
-    Ok(())
-}
-
 fn ls(client: &LibraryClient, a: LsArgs) -> Result<()> {
     let filter = Filter {
         env: a.env,
@@ -206,14 +184,8 @@ fn ls(client: &LibraryClient, a: LsArgs) -> Result<()> {
         retired: a.retired,
     };
     let skills = client.list_sorted(&filter, a.limit)?;
-    let summary = |r: &SkillRecord| Ok(render::summary(r).to_string());
-    print_all(
-        &skills,
-        a.json,
-        summary,
-        render::LIST_HEADER,
-        render::list_row,
-    )
+    print!("{}", listing::skills(&skills, a.json));
+    Ok(())
 }
 
 fn show(client: &LibraryClient, a: ShowArgs) -> Result<()> {
@@ -230,13 +202,7 @@ fn show(client: &LibraryClient, a: ShowArgs) -> Result<()> {
 
 fn tree(client: &LibraryClient, a: TreeArgs) -> Result<()> {
     let skills = client.trees(a.root.as_deref(), a.env.as_deref())?;
-    if a.json {
-        for r in &skills {
-            println!("{}", render::summary(r));
-        }
-    } else {
-        print!("{}", render::tree(&skills));
-    }
+    print!("{}", listing::trees(&skills, a.json));
     Ok(())
 }
 
@@ -250,14 +216,9 @@ fn applicable(client: &LibraryClient, a: ApplicableArgs) -> Result<()> {
     let list = client
         .applicable(&a.env, &state, &filter, a.limit)
         .with_context(|| format!("asking for skills of {} applicable at {}", a.env, a.state))?;
-    let summary = |s: &ApplicableSkill| Ok(render::applicable_summary(s).to_string());
-    let (header, row) = (render::APPLICABLE_HEADER, render::applicable_row);
-    print_all(&list.skills, a.json, summary, header, row)?;
+    print!("{}", listing::applicable(&list, a.json));
     if !a.json {
-        eprintln!(
-            "{} of {} active skills of {} accept the state",
-            list.accepted, list.candidates, list.env
-        );
+        eprintln!("{}", listing::applicable_note(&list));
     }
     Ok(())
 }
@@ -266,46 +227,26 @@ fn retire(client: &LibraryClient, a: RetireArgs) -> Result<()> {
     let ack = client
         .retire(&a.id)
         .with_context(|| format!("retiring {}", a.id))?;
-    let again = if ack.duplicate {
-        ", already retired"
-    } else {
-        ""
-    };
-    println!(
-        "retired {} (up to version {}{again}) on store {}",
-        ack.id, ack.version, ack.store
-    );
+    println!("{}", listing::retired(&ack));
     Ok(())
 }
 
 fn envs(client: &LibraryClient, a: JsonArgs) -> Result<()> {
-    let envs = client.envs()?.envs;
-    let json = |e: &EnvEntry| Ok(serde_json::to_string(e)?);
-    print_all(&envs, a.json, json, render::ENVS_HEADER, render::env_row)
+    print!("{}", listing::envs(&client.envs()?.envs, a.json)?);
+    Ok(())
 }
 
 fn stats(client: &LibraryClient, a: JsonArgs) -> Result<()> {
-    let stats = client.stats()?;
-    let json = |s: &LibraryStats| Ok(serde_json::to_string(s)?);
-    print_all(
-        &stats,
-        a.json,
-        json,
-        render::STATS_HEADER,
-        render::stats_row,
-    )
+    print!("{}", listing::stats(&client.stats()?, a.json)?);
+    Ok(())
 }
 
 fn export(client: &LibraryClient, a: ExportArgs) -> Result<()> {
-    let Exported { doc, skills } = client.export(a.env.as_deref())?;
+    let exported = client.export(a.env.as_deref())?;
     let file = &a.file;
-    std::fs::write(file, doc.to_json()?).with_context(|| format!("writing {}", file.display()))?;
-    println!(
-        "exported {} versions of {skills} skills and {} envs to {}",
-        doc.skills.len(),
-        doc.envs.len(),
-        file.display()
-    );
+    std::fs::write(file, exported.doc.to_json()?)
+        .with_context(|| format!("writing {}", file.display()))?;
+    println!("{}", exported.line(file));
     Ok(())
 }
 
@@ -319,14 +260,7 @@ fn import(client: &LibraryClient, a: ImportArgs) -> Result<ExitCode> {
     for r in &done.refused {
         eprintln!("{r}");
     }
-    println!(
-        "imported {}: {} versions stored, {} already present, {} refused, {} retired",
-        file.display(),
-        done.stored,
-        done.present,
-        done.refused.len(),
-        done.retired
-    );
+    println!("{}", done.line(file));
     Ok(if done.refused.is_empty() {
         ExitCode::SUCCESS
     } else {

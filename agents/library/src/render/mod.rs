@@ -3,6 +3,7 @@
 
 mod check;
 mod detail;
+pub mod listing;
 mod rows;
 mod tree;
 
