@@ -12,12 +12,10 @@ use std::time::Duration;
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use skillbus_abstraction::table;
-use skillbus_bus::msg::{
-    LibrarySource, SampleCount, SelectionParams, SelectionReply, SelectionSetup,
-};
+use skillbus_bus::msg::{LibrarySource, SampleCount, SelectionParams, SelectionSetup};
 use skillbus_experiments::files::{read_abstractions, read_json_trajectories, write_json};
 use skillbus_experiments::samples::{PlayroomSamples, target_named};
-use skillbus_services::abstraction::{RemoteSession, select_once, until_served};
+use skillbus_services::abstraction;
 use skillbus_sim::playroom::SamplePolicy;
 
 use super::BusArgs;
@@ -152,23 +150,11 @@ fn select(bus_args: &BusArgs, a: SelectArgs) -> Result<()> {
     let timeout = Duration::try_from_secs_f64(a.timeout).context("--timeout")?;
     let bus = bus_args.open()?;
     bus.settle(timeout.min(Duration::from_secs(2)));
-    let reply: SelectionReply = if a.stream {
-        let n = trajectories.len();
-        let mut session = RemoteSession::new(&bus, setup, timeout);
-        for (i, t) in trajectories.iter().enumerate() {
-            let r = until_served(timeout, || session.add_reply(t))
-                .with_context(|| format!("trajectory {} of {n} ({:?})", i + 1, t.id))?;
-            if !a.json {
-                println!("{}", table::progress(&r));
-            }
+    let reply = abstraction::select(&bus, setup, &trajectories, timeout, a.stream, |r| {
+        if !a.json {
+            println!("{}", table::progress(r));
         }
-        session.finish().context("finishing the session")?
-    } else {
-        until_served(timeout, || {
-            select_once(&bus, setup.clone(), trajectories.clone(), timeout)
-        })
-        .context("abstraction selection")?
-    };
+    })?;
     if a.json {
         println!("{}", serde_json::to_string_pretty(&reply)?);
     } else {

@@ -3,7 +3,7 @@
 //! request answered with its reason, garbage counted, sessions expiring and bounded.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -17,7 +17,8 @@ use skillbus_bus::msg::{
 };
 use skillbus_bus::{Bus, Name};
 use skillbus_services::abstraction::{
-    ClientError, RemoteSession, SelectionService, ServiceConfig, request, select_once,
+    ClientError, RemoteSession, SelectionService, ServiceConfig, request, select, select_once,
+    until_served,
 };
 use skillbus_sim::playroom::{
     OptionTarget, Playroom, PlayroomOptions, SamplePolicy, abstraction_library, option_trajectory,
@@ -68,16 +69,8 @@ fn local(setup: &SelectionSetup) -> Selector {
 }
 
 /// Retries `f` while no service answers yet (the queryable is declared asynchronously).
-fn when_served<T>(mut f: impl FnMut() -> Result<T, ClientError>) -> Result<T, ClientError> {
-    let deadline = Instant::now() + WAIT;
-    loop {
-        match f() {
-            Err(ClientError::NoService { .. }) if Instant::now() < deadline => {
-                std::thread::sleep(Duration::from_millis(20));
-            }
-            other => return other,
-        }
-    }
+fn when_served<T>(f: impl FnMut() -> Result<T, ClientError>) -> Result<T, ClientError> {
+    until_served(WAIT, f)
 }
 
 /// A one-shot request's refusal text.
@@ -195,6 +188,21 @@ fn a_streamed_session_equals_one_whole_request_and_the_local_session_to_the_bit(
     );
     let st = svc.stats();
     assert_eq!((st.sessions_opened, st.sessions_open), (2, 0));
+}
+
+#[test]
+fn select_streamed_reports_each_trajectory_and_ends_as_one_request() {
+    let (server, client) = pair("select");
+    let _svc = SelectionService::start(&server, ServiceConfig::new("select-svc")).unwrap();
+    let data = samples("hand-ball", 4, 5);
+    let whole = select(&client, inline_setup(), &data, WAIT, false, |_| {}).unwrap();
+    let mut seen = Vec::new();
+    let streamed = select(&client, inline_setup(), &data, WAIT, true, |r| {
+        seen.push(r.trajectories)
+    })
+    .unwrap();
+    assert_eq!(seen, [1, 2, 3, 4]);
+    assert_eq!(scores(&streamed), scores(&whole));
 }
 
 #[test]

@@ -10,7 +10,7 @@ use clap::{Args, ValueEnum};
 use skillbus_experiments::studies::pinball_chaining::{GivenOptions, PinballChaining, Which};
 
 use super::super::chaining_args::{ChainingArgs, with_file};
-use super::{HarnessArgs, TableArgs, write_results};
+use super::{HarnessArgs, TableArgs, report, write_results};
 
 /// Which of a chaining run's options the given condition gets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -98,14 +98,9 @@ pub fn pinball_chaining(a: PinballChainingArgs) -> Result<()> {
     let mut outcome = study.run()?;
     let elapsed = started.elapsed().as_secs_f64();
     let (dir, mut files) = write_results(&outcome.result, &a.harness, elapsed)?;
-    let (extra, lines) = study.write_extras(&mut outcome, &dir)?;
+    let (extra, mut lines) = study.write_extras(&mut outcome, &dir)?;
     files.extend(extra);
-    for l in lines {
-        println!("{l}");
-    }
-    println!("wall time {elapsed:.1} s");
-    for p in files {
-        println!("wrote {}", p.display());
-    }
+    lines.push(format!("wall time {elapsed:.1} s"));
+    report(&lines, &files);
     Ok(())
 }

@@ -10,7 +10,7 @@ use skillbus_bus::msg::NoisePriorReading;
 use skillbus_experiments::studies::cst_segment::{SegmentSettings, Targets};
 use skillbus_experiments::studies::pinball_cst::{DemoPairs, PairReport, PinballCst};
 
-use super::TableArgs;
+use super::{TableArgs, report};
 
 #[derive(Debug, Args)]
 pub struct PinballCstArgs {
@@ -101,8 +101,6 @@ pub fn pinball_cst(a: PinballCstArgs) -> Result<()> {
         out: a.out,
     };
     let files = study.run(&mut |r: &PairReport<'_>| println!("{}", r.line()))?;
-    for p in files {
-        println!("wrote {}", p.display());
-    }
+    report(&[], &files);
     Ok(())
 }

@@ -17,7 +17,7 @@ use skillbus_experiments::studies::pinball_cst_agents::PinballCstAgents;
 use super::super::chaining_args::ChainingArgs;
 use super::chaining::{GivenOptionsArg, WhichArg};
 use super::cst::DemoArgs;
-use super::{HarnessArgs, TableArgs, write_results};
+use super::{HarnessArgs, TableArgs, report, write_results};
 
 #[derive(Debug, Args)]
 pub struct PinballCstAgentsArgs {
@@ -84,14 +84,9 @@ pub fn pinball_cst_agents(a: PinballCstAgentsArgs) -> Result<()> {
     })?;
     let elapsed = started.elapsed().as_secs_f64();
     let (dir, mut files) = write_results(&result, &a.harness, elapsed)?;
-    let (tests, lines) = study.write_tests(&result, &dir)?;
+    let (tests, mut lines) = study.write_tests(&result, &dir)?;
     files.push(tests);
-    for l in lines {
-        println!("{l}");
-    }
-    println!("wall time {elapsed:.1} s");
-    for p in files {
-        println!("wrote {}", p.display());
-    }
+    lines.push(format!("wall time {elapsed:.1} s"));
+    report(&lines, &files);
     Ok(())
 }

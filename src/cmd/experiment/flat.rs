@@ -8,7 +8,7 @@ use clap::Args;
 use skillbus_experiments::studies::pinball_flat::PinballFlat;
 
 use super::super::agent::FlatLearnerArgs;
-use super::{HarnessArgs, TableArgs, write_results};
+use super::{HarnessArgs, TableArgs, report, write_results};
 
 #[derive(Debug, Args)]
 pub struct PinballFlatArgs {
@@ -31,8 +31,6 @@ pub fn pinball_flat(a: PinballFlatArgs) -> Result<()> {
     let started = Instant::now();
     let result = study.run()?;
     let (_, files) = write_results(&result, &a.harness, started.elapsed().as_secs_f64())?;
-    for p in files {
-        println!("wrote {}", p.display());
-    }
+    report(&[], &files);
     Ok(())
 }

@@ -122,6 +122,16 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
     }
 }
 
+/// Prints a study's lines, then `wrote FILE` for every file it wrote.
+fn report(lines: &[String], files: &[PathBuf]) {
+    for l in lines {
+        println!("{l}");
+    }
+    for p in files {
+        println!("wrote {}", p.display());
+    }
+}
+
 /// Writes the CSVs and learning curves of `result` into the harness's output folder, prints
 /// the first/last-ten summary of every condition and the step rate; returns the folder and
 /// the files written.

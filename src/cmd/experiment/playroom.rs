@@ -7,7 +7,7 @@ use skillbus_experiments::studies::playroom::{PlayroomStudy, playroom as run};
 use skillbus_playroom::OptionKind;
 
 use super::super::playroom_args::{OptionsArg, PlayroomArgs};
-use super::HarnessArgs;
+use super::{HarnessArgs, report};
 
 #[derive(Debug, Args)]
 pub struct PlayroomExperimentArgs {
@@ -33,11 +33,6 @@ pub fn playroom(a: PlayroomExperimentArgs) -> Result<()> {
         harness: a.harness.config(),
     };
     let (files, lines) = run(&study, &a.harness.out_dir())?;
-    for l in lines {
-        println!("{l}");
-    }
-    for p in files {
-        println!("wrote {}", p.display());
-    }
+    report(&lines, &files);
     Ok(())
 }

@@ -9,7 +9,7 @@ use skillbus_experiments::studies::playroom_skill::{
 use skillbus_playroom::PlayroomConfig;
 
 use super::super::playroom_args::OptionLearningArgs;
-use super::HarnessArgs;
+use super::{HarnessArgs, report};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum WhichArg {
@@ -71,11 +71,6 @@ pub fn playroom_skill(a: PlayroomSkillArgs) -> Result<()> {
         harness: a.harness.config(),
     };
     let (files, lines) = run(&study, &a.harness.out_dir())?;
-    for l in lines {
-        println!("{l}");
-    }
-    for p in files {
-        println!("wrote {}", p.display());
-    }
+    report(&lines, &files);
     Ok(())
 }
