@@ -38,11 +38,16 @@ impl PrivateBus {
     /// The `skillbus` flags that join a child to this bus: the namespace, a connection to the
     /// locator, and an ephemeral loopback listener of its own.
     pub fn child_flags(&self) -> [String; 6] {
+        PrivateBus::flags_joining(&self.namespace, &self.locator)
+    }
+
+    /// The flags that join a child to the bus of `namespace` listening on `locator`.
+    pub fn flags_joining(namespace: &str, locator: &str) -> [String; 6] {
         [
             "--namespace".to_owned(),
-            self.namespace.clone(),
+            namespace.to_owned(),
             "--connect".to_owned(),
-            self.locator.clone(),
+            locator.to_owned(),
             "--listen".to_owned(),
             "tcp/127.0.0.1:0".to_owned(),
         ]

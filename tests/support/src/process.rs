@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::mpsc::{self, Receiver};
 use std::time::{Duration, Instant};
 
-use skillbus_bus::{Bus, BusConfig, Name};
+use skillbus_bus::Bus;
+use skillbus_bus::private::PrivateBus;
 
 /// Default timeout of every wait in the system tests.
 pub const WAIT: Duration = Duration::from_secs(20);
@@ -63,31 +64,21 @@ pub struct Hub {
 
 impl Hub {
     pub fn new(test: &str) -> Hub {
-        let ns = unique_namespace(test);
-        let bus = Bus::open(&BusConfig {
-            namespace: Name::new("namespace", ns.clone()).unwrap(),
-            listen: vec!["tcp/127.0.0.1:0".into()],
-            ..BusConfig::default()
-        })
-        .unwrap();
-        let locator = bus
-            .locators()
-            .into_iter()
-            .next()
-            .expect("hub has a locator");
-        Hub { bus, ns, locator }
+        let PrivateBus {
+            bus,
+            namespace,
+            locator,
+        } = PrivateBus::open(&unique_namespace(test)).expect("the hub's session opens");
+        Hub {
+            bus,
+            ns: namespace,
+            locator,
+        }
     }
 
     /// `skillbus` flags that join this hub.
     pub fn flags(&self) -> Vec<String> {
-        vec![
-            "--namespace".into(),
-            self.ns.clone(),
-            "--connect".into(),
-            self.locator.clone(),
-            "--listen".into(),
-            "tcp/127.0.0.1:0".into(),
-        ]
+        PrivateBus::flags_joining(&self.ns, &self.locator).to_vec()
     }
 
     /// Starts `skillbus <hub flags> <args>`.
