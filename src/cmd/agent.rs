@@ -1,16 +1,15 @@
-//! `skillbus agent …`: agents that drive an environment on the bus.
+//! `skillbus agent …`: agents that drive an environment on the bus (`skillbus_services::agent`);
+//! this file has their flags and prints a line per episode.
 
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
-use anyhow::{Context, Result, bail};
+use anyhow::Result;
 use clap::{Args, Subcommand};
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use skillbus_bus::env::RemoteEnv;
-use skillbus_bus::msg::{Action, ActionSpace, EpisodeStat};
-use skillbus_bus::{Env, Name};
-use skillbus_chaining::{Announcer, ChainingAgent};
-use skillbus_learn::{FlatConfig, FlatLearner};
+use skillbus_learn::FlatConfig;
+use skillbus_services::agent::{
+    CHAINING_HEADER, ChainingRun, FLAT_HEADER, FlatRun, RANDOM_HEADER, REDROOM_HEADER, RandomRun,
+    RedRoomRun, Remote, SkillSource,
+};
 
 use super::BusArgs;
 use super::chaining_args::ChainingArgs;
@@ -28,6 +27,53 @@ pub enum AgentCommand {
     /// effector–object target, learned with no abstraction, the given one, abstraction
     /// selection, or given optimal.
     Playroom(Box<super::playroom_agent::PlayroomAgentArgs>),
+    /// The Red Room robot (seed ch. 6) against a remote `sim redroom`: learns the task by
+    /// sequencing innate controllers (and, with `--skills library`, the library's manipulation
+    /// skills for the room's object types); after learning, segments 5 demonstrations of its
+    /// solution with the CST service and stores the skills in the library.
+    Redroom(RedroomAgentArgs),
+}
+
+/// Where the robot's skills come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum SkillsArg {
+    /// Innate controllers only.
+    None,
+    /// The library's manipulation skills for the room's object types.
+    Library,
+}
+
+#[derive(Debug, Args)]
+pub struct RedroomAgentArgs {
+    #[command(flatten)]
+    pub remote: RemoteArgs,
+    #[arg(long, value_enum, default_value = "none")]
+    pub skills: SkillsArg,
+    /// With `--skills library`: seconds to wait for the library to hold skills for the room.
+    #[arg(long, default_value_t = 600.0)]
+    pub skill_wait: f64,
+    #[arg(long, default_value_t = 10)]
+    pub episodes: u64,
+    /// Stop at the first solved episode (time to first completion, seed Fig. 6.6).
+    #[arg(long)]
+    pub until_solved: bool,
+    /// Demonstrations of the learned solution segmented into skills (0: acquire none).
+    #[arg(long, default_value_t = 5)]
+    pub demos: u64,
+    /// CST parameters (JSON SegmentParams); default: the seed's for the Red Room (§6.2).
+    #[arg(long)]
+    pub cst_params: Option<std::path::PathBuf>,
+    /// Seeds: run R of `experiment redroom --seed S` is `--seed S --run R`.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, default_value_t = 0)]
+    pub run: u64,
+    /// Name for episodes, trajectories and skill ids.
+    #[arg(long, default_value = "robot")]
+    pub agent: String,
+    /// Seconds to wait for the CST service's answer and for each library request.
+    #[arg(long, default_value_t = 300.0)]
+    pub service_timeout: f64,
 }
 
 /// Which environment to drive and how patient to be with it.
@@ -45,15 +91,12 @@ pub struct RemoteArgs {
 }
 
 impl RemoteArgs {
-    pub fn connect(&self, bus: &skillbus_bus::Bus) -> Result<RemoteEnv> {
-        let name = Name::new("env", self.env.clone())?;
-        RemoteEnv::connect(
-            bus,
-            &name,
-            Duration::from_secs_f64(self.wait),
-            Duration::from_secs_f64(self.timeout),
-        )
-        .with_context(|| format!("connecting to environment {name}"))
+    pub fn remote(&self) -> Remote {
+        Remote {
+            env: self.env.clone(),
+            wait: Duration::from_secs_f64(self.wait),
+            timeout: Duration::from_secs_f64(self.timeout),
+        }
     }
 }
 
@@ -146,115 +189,89 @@ pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
         AgentCommand::Flat(a) => flat(bus, a),
         AgentCommand::Chaining(a) => chaining(bus, *a),
         AgentCommand::Playroom(a) => super::playroom_agent::playroom(bus, *a),
+        AgentCommand::Redroom(a) => redroom(bus, a),
     }
 }
 
 fn random(bus_args: &BusArgs, a: RandomArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let ActionSpace::Discrete { names } = &env.spec().actions else {
-        bail!("the random agent needs a discrete action space");
+    let run = RandomRun {
+        remote: a.remote.remote(),
+        episodes: a.episodes,
+        max_steps: a.max_steps,
+        seed: a.seed,
     };
-    let n_actions = names.len() as u32;
-    let agent = Name::new("agent", "random")?;
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
-    let mut rng = ChaCha8Rng::seed_from_u64(a.seed);
-    println!("episode  return      steps  end        steps/s");
-    for episode in 0..a.episodes {
-        env.reset(Some(a.seed.wrapping_add(episode)))?;
-        let (mut ret, mut steps, mut end) = (0.0, 0u64, "cap");
-        let start = Instant::now();
-        while steps < a.max_steps {
-            let tr = env.step(&Action::Discrete(rng.random_range(0..n_actions)))?;
-            ret += tr.reward;
-            steps += 1;
-            if tr.terminal {
-                end = "goal";
-                break;
-            }
-            if tr.truncated {
-                end = "truncated";
-                break;
-            }
-        }
-        let rate = steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        println!("{episode:>7}  {ret:>10.1}  {steps:>5}  {end:<9}  {rate:>8.0}");
-        stats.put(&EpisodeStat {
-            agent: agent.to_string(),
-            run: 0,
-            episode,
-            ret,
-            steps,
-            options_used: vec![],
-        })?;
-    }
+    println!("{RANDOM_HEADER}");
+    run.run(&bus, |d| println!("{}", RandomRun::line(d)))?;
     Ok(())
 }
 
 fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let mut learner = FlatLearner::new(env.spec(), a.learner.config(), a.seed)?;
-    let agent = Name::new("agent", a.agent.clone())?;
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&agent))?;
-    println!("episode  return      steps  steps/s");
-    for episode in 0..a.episodes {
-        let start = Instant::now();
-        let rec = learner.episode(&mut env, Some(a.seed.wrapping_add(episode)))?;
-        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        println!(
-            "{episode:>7}  {:>10.1}  {:>5}  {rate:>8.0}",
-            rec.ret, rec.steps
-        );
-        stats.put(&rec.to_stat(agent.as_str(), 0, episode))?;
-    }
+    let run = FlatRun {
+        remote: a.remote.remote(),
+        episodes: a.episodes,
+        learner: a.learner.config(),
+        seed: a.seed,
+        agent: a.agent,
+    };
+    println!("{FLAT_HEADER}");
+    run.run(&bus, |d| println!("{}", FlatRun::line(d)))?;
     Ok(())
 }
 
 fn chaining(bus_args: &BusArgs, a: ChainingAgentArgs) -> Result<()> {
     let (bus, _presence) = bus_args.open_as("agent")?;
-    let mut env = a.remote.connect(&bus)?;
-    let mut agent = ChainingAgent::new(env.spec(), a.chaining.config()?, a.seed)?;
-    let name = Name::new("agent", a.agent.clone())?;
-    agent.set_skill_prefix(format!("{name}-"));
-    let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
-    let note = format!("skill chaining, seed {}", a.seed);
-    let who = Announcer {
-        env: &a.remote.env,
-        agent: name.as_str(),
-        note: &note,
+    let run = ChainingRun {
+        remote: a.remote.remote(),
+        episodes: a.episodes,
+        config: a.chaining.config()?,
+        seed: a.seed,
+        agent: a.agent,
+        announce_every: a.announce_every,
     };
-    println!("episode  return      steps  options  steps/s");
-    for episode in 0..a.episodes {
-        let start = Instant::now();
-        let report = agent.episode(&mut env, Some(a.seed.wrapping_add(episode)), false)?;
-        let rec = &report.record;
-        let rate = rec.steps as f64 / start.elapsed().as_secs_f64().max(1e-9);
-        let used: u32 = rec.options_used.iter().map(|(_, n)| n).sum();
-        println!(
-            "{episode:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
-            rec.ret, rec.steps
-        );
-        stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
-        let last = episode + 1 == a.episodes;
-        let every = a.announce_every > 0 && (episode + 1) % a.announce_every == 0;
-        let due: Vec<usize> = if last || every {
-            (0..agent.tree().nodes.len()).collect()
-        } else {
-            report.changes.converged.clone()
-        };
-        for node in due {
-            let version = agent.tree().nodes[node].announced + 1;
-            let Some(def) = agent.skill_def(node, version, &who, skillbus_bus::presence::now_ms())
-            else {
-                continue;
-            };
-            let id = Name::new("skill", def.id.clone())?;
-            bus.put(&bus.keys().skill(&id), &def)
-                .with_context(|| format!("announcing skill {id}"))?;
-            agent.mark_announced(node);
-            tracing::info!(skill = %id, version, "announced");
-        }
+    println!("{CHAINING_HEADER}");
+    run.run(&bus, |d| println!("{}", ChainingRun::line(d)))?;
+    Ok(())
+}
+
+fn redroom(bus_args: &BusArgs, a: RedroomAgentArgs) -> Result<()> {
+    let secs = |what: &str, s: f64| {
+        Duration::try_from_secs_f64(s).map_err(|_| anyhow::anyhow!("{what} {s} is not a duration"))
+    };
+    let cst = match &a.cst_params {
+        Some(path) => skillbus_experiments::files::read_segment_params(Some(path))?,
+        None => skillbus_experiments::studies::redroom::seed_cst_params(),
+    };
+    let (bus, _presence) = bus_args.open_as("agent")?;
+    let run = RedRoomRun {
+        remote: a.remote.remote(),
+        skills: match a.skills {
+            SkillsArg::None => SkillSource::None,
+            SkillsArg::Library => SkillSource::Library {
+                wait: secs("--skill-wait", a.skill_wait)?,
+            },
+        },
+        episodes: a.episodes,
+        until_solved: a.until_solved,
+        demos: a.demos,
+        seed: a.seed,
+        run: a.run,
+        agent: a.agent,
+        cst,
+        service_timeout: secs("--service-timeout", a.service_timeout)?,
+    };
+    println!("{REDROOM_HEADER}");
+    let report = run.run(&bus, |d| println!("{}", RedRoomRun::line(d)))?;
+    if !report.skills_used.is_empty() {
+        println!("skills from the library: {}", report.skills_used.join(", "));
+    }
+    match report.first_completion {
+        Some(m) => println!("first completion after {m:.2} simulated minutes"),
+        None => println!("not solved in {} episodes", report.minutes.len()),
+    }
+    for (id, version, tags) in &report.stored {
+        println!("stored {id} v{version} [{}]", tags.join(", "));
     }
     Ok(())
 }

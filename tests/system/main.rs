@@ -11,6 +11,7 @@ mod library;
 mod mesh;
 mod presence;
 mod redroom;
+mod redroom_transfer;
 mod remote_env;
 mod support;
 mod up;

@@ -361,6 +361,7 @@ mod tests {
             abstractions: vec![],
             geometry: None,
             max_steps: None,
+            dt: None,
         };
         assert_eq!(
             shape_of(&setup(), Some(&spec), &lib(), &t).unwrap(),

@@ -76,6 +76,17 @@ impl Pose {
 }
 
 impl RobotView {
+    /// The object types of the room's features, each once, in feature order.
+    pub fn kinds(&self) -> Vec<String> {
+        let mut out: Vec<String> = Vec::new();
+        for f in &self.features {
+            if !out.contains(&f.kind) {
+                out.push(f.kind.clone());
+            }
+        }
+        out
+    }
+
     /// Reads the layout off a Red Room spec.
     ///
     /// # Errors

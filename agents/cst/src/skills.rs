@@ -4,7 +4,8 @@
 //! action (discrete actions), or a policy a(s) = W φ(σ(s)) fitted by ridge regression to the
 //! demonstrated actions with λ by 10-fold cross-validation (continuous actions); an initiation
 //! classifier trained on the demonstrations (positives: the states of the node's segments,
-//! negatives: every other demonstration state); termination on the parent's initiation set
+//! negatives: every other demonstration state), or for states of too many variables for its
+//! polynomial features the neighbourhood of the node's demonstrated states; termination on the parent's initiation set
 //! (the goal for a root); the tree as parent links.
 //!
 //! Which of the two a `policy` holds follows from the environment's action space (`weights[a]`
@@ -227,7 +228,8 @@ fn skill_def(
     })
 }
 
-/// a(s) = W φ(σ(s)) by ridge regression over the node's segments (seed §5.4.1).
+/// a(s) = W φ(σ(s)) by ridge regression over the node's segments (seed §5.4.1); the constant
+/// demonstrated action for a node of one step.
 fn action_policy(
     model: &Model,
     basis: &SegmentBasis,
@@ -261,6 +263,24 @@ fn action_policy(
             targets.push(a.clone());
         }
     }
+    // One demonstrated step (a one-step segment) cannot be cross-validated: the policy is its
+    // action, on the basis's constant feature.
+    if let ([phi], [action]) = (features.as_slice(), targets.as_slice())
+        && phi.first() == Some(&1.0)
+    {
+        let weights = action
+            .iter()
+            .map(|&a| {
+                let mut w = vec![0.0; phi.len()];
+                w[0] = a;
+                w
+            })
+            .collect();
+        return Ok(LinearPolicy {
+            fourier: spec,
+            weights,
+        });
+    }
     let fit = fit_ridge(&features, &targets, &config.ridge)?;
     Ok(LinearPolicy {
         fourier: spec,
@@ -289,7 +309,15 @@ pub fn initiation_examples(
     examples
 }
 
-/// Logistic initiation classifier trained on [`initiation_examples`] in one batch.
+/// Most tensor-polynomial features an initiation classifier may have. Beyond it (the Red
+/// Room's 40 state variables make 3⁴⁰ at degree 2) the initiation set is the neighbourhood of
+/// the demonstrated states instead ([`neighbourhood`]).
+pub const MAX_CLASSIFIER_FEATURES: usize = 1 << 14;
+/// Most demonstrated states a neighbourhood initiation set keeps.
+pub const MAX_NEIGHBOURHOOD_POSITIVES: usize = 256;
+
+/// Logistic initiation classifier trained on [`initiation_examples`] in one batch; where the
+/// state has too many variables for a polynomial classifier, [`neighbourhood`].
 fn initiation(
     node: usize,
     members: &[(usize, usize)],
@@ -303,7 +331,52 @@ fn initiation(
             reason: "no positive examples for the initiation classifier".to_owned(),
         });
     }
+    let features = (config.classifier.degree as usize + 1)
+        .checked_pow(u32::try_from(config.state_bounds.len()).unwrap_or(u32::MAX));
+    if features.is_none_or(|n| n > MAX_CLASSIFIER_FEATURES) {
+        return Ok(neighbourhood(&examples, &config.state_bounds));
+    }
     let mut c = LogisticClassifier::new(config.state_bounds.clone(), config.classifier)?;
     c.add_examples(&examples)?;
     Ok(c.to_msg())
+}
+
+/// An initiation set of high-dimensional states: every state within δ (Euclidean, raw state)
+/// of one of at most [`MAX_NEIGHBOURHOOD_POSITIVES`] demonstrated states of the node, evenly
+/// spaced along the demonstrations, δ the largest distance from a demonstrated state to its
+/// nearest kept one (so every demonstrated state is accepted).
+pub fn neighbourhood(
+    examples: &[(Vec<f64>, bool)],
+    bounds: &[(f64, f64)],
+) -> skillbus_wire::msg::Classifier {
+    let positives: Vec<&Vec<f64>> = examples
+        .iter()
+        .filter(|(_, y)| *y)
+        .map(|(s, _)| s)
+        .collect();
+    let step = positives.len().div_ceil(MAX_NEIGHBOURHOOD_POSITIVES).max(1);
+    let kept: Vec<Vec<f64>> = positives
+        .iter()
+        .step_by(step)
+        .map(|p| (*p).clone())
+        .collect();
+    let distance = |a: &[f64], b: &[f64]| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| (x - y) * (x - y))
+            .sum::<f64>()
+            .sqrt()
+    };
+    let delta = positives
+        .iter()
+        .map(|p| {
+            kept.iter()
+                .map(|k| distance(p, k))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    let mut c = skillbus_wire::msg::Classifier::always(bounds.to_vec());
+    c.max_distance = Some(delta);
+    c.positives = kept;
+    c
 }

@@ -203,3 +203,32 @@ fn bad_inputs_are_refused_with_a_reason() {
     assert!(b.add(ragged).is_err());
     assert!(b.trajectories().is_empty());
 }
+
+#[test]
+fn high_dimensional_states_get_a_neighbourhood_initiation_set() {
+    // 40 variables, as the Red Room has: no polynomial classifier fits.
+    let dim = 40;
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let walk = |rng: &mut ChaCha8Rng, from: f64, n: usize| {
+        let mut x = vec![from; dim];
+        (0..n)
+            .map(|_| {
+                for v in &mut x {
+                    *v += rand::Rng::random_range(rng, -0.01..0.01);
+                }
+                x.clone()
+            })
+            .collect::<Vec<_>>()
+    };
+    let mut examples: Vec<(Vec<f64>, bool)> = walk(&mut rng, 0.0, 1000)
+        .into_iter()
+        .map(|s| (s, true))
+        .collect();
+    examples.extend(walk(&mut rng, 5.0, 300).into_iter().map(|s| (s, false)));
+    let c = skillbus_cst::skills::neighbourhood(&examples, &vec![(-10.0, 10.0); dim]);
+    assert!(c.positives.len() <= skillbus_cst::skills::MAX_NEIGHBOURHOOD_POSITIVES);
+    for (s, y) in &examples {
+        // Every demonstrated state of the node is in; the others, far away, are out.
+        assert_eq!(accepts(&c, s).unwrap(), *y);
+    }
+}

@@ -311,6 +311,7 @@ mod tests {
                     abstractions: vec![],
                     geometry: None,
                     max_steps: None,
+                    dt: None,
                 },
                 x: 0,
                 goal,

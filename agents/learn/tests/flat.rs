@@ -31,6 +31,7 @@ impl Corridor {
                 abstractions: vec![],
                 geometry: None,
                 max_steps: None,
+                dt: None,
             },
             x: 0.0,
             t: 0,

@@ -31,6 +31,7 @@ pub fn pinball_spec() -> EnvSpec {
         abstractions: vec![],
         geometry: None,
         max_steps: None,
+        dt: None,
     }
 }
 

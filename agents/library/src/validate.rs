@@ -3,7 +3,8 @@
 //! A skill is stored only if its names are key chunks, every number is finite, its policy has
 //! one weight vector per action of the right basis size, its abstraction reads existing state
 //! variables and actions, and its initiation (and region termination) classifiers take the
-//! environment's state variables with the right number of weights.
+//! environment's state variables with the right number of weights; a replay spline, when it
+//! has one, has knots of the abstraction's size.
 
 use skillbus_bus::Name;
 use skillbus_bus::msg::{
@@ -136,6 +137,7 @@ pub fn validate(def: &SkillDef, spec: &EnvSpec) -> Result<(), Rejection> {
         )));
     }
     check_policy(def, env_actions)?;
+    check_replay(def)?;
     check_classifier("initiation classifier", &def.initiation, vars, &def.env)?;
     if let Termination::Region(c) = &def.termination {
         check_classifier("termination region classifier", c, vars, &def.env)?;
@@ -179,6 +181,30 @@ fn check_policy(def: &SkillDef, env_actions: Option<usize>) -> Result<(), Reject
             w.len(),
             p.fourier.order,
             p.fourier.kind
+        )));
+    }
+    Ok(())
+}
+
+/// A replay spline has knots, each a point of the skill's abstraction.
+fn check_replay(def: &SkillDef) -> Result<(), Rejection> {
+    let Some(replay) = &def.replay else {
+        return Ok(());
+    };
+    let inputs = def.abstraction.features.len();
+    if replay.knots.is_empty() {
+        return Err(Rejection::PolicyShape("replay spline has no knots".into()));
+    }
+    if let Some((k, knot)) = replay
+        .knots
+        .iter()
+        .enumerate()
+        .find(|(_, k)| k.len() != inputs)
+    {
+        return Err(Rejection::PolicyShape(format!(
+            "replay knot {k} has {} values, abstraction {} has {inputs} features",
+            knot.len(),
+            def.abstraction.name
         )));
     }
     Ok(())
@@ -241,6 +267,11 @@ fn check_finite(def: &SkillDef) -> Result<(), Rejection> {
     for (a, w) in def.policy.weights.iter().enumerate() {
         if let Some(i) = first_bad(w) {
             return Err(non_finite(format!("policy weight {i} of action {a}"), w[i]));
+        }
+    }
+    for (k, knot) in def.replay.iter().flat_map(|r| r.knots.iter().enumerate()) {
+        if let Some(i) = first_bad(knot) {
+            return Err(non_finite(format!("replay knot {k} value {i}"), knot[i]));
         }
     }
     for (i, &(lo, hi)) in def.abstraction.bounds.iter().enumerate() {
@@ -330,6 +361,27 @@ mod tests {
         let mut s = skill("a", 1);
         s.abstraction.features[0] = StateFeature::Var(9);
         assert_eq!(kind(&s), "abstraction");
+    }
+
+    #[test]
+    fn replay_splines_are_checked() {
+        let mut s = skill("a", 1);
+        let n = s.abstraction.features.len();
+        s.replay = Some(skillbus_bus::msg::SplinePolicy {
+            knots: vec![vec![0.5; n], vec![0.25; n]],
+        });
+        validate(&s, &pinball_spec()).unwrap();
+        s.replay = Some(skillbus_bus::msg::SplinePolicy {
+            knots: vec![vec![0.5; n + 1]],
+        });
+        let msg = validate(&s, &pinball_spec()).unwrap_err().to_string();
+        assert!(msg.contains("replay knot 0 has"), "{msg}");
+        s.replay = Some(skillbus_bus::msg::SplinePolicy { knots: vec![] });
+        assert_eq!(kind(&s), "policy_shape");
+        s.replay = Some(skillbus_bus::msg::SplinePolicy {
+            knots: vec![vec![f64::INFINITY; n]],
+        });
+        assert_eq!(kind(&s), "non_finite");
     }
 
     #[test]

@@ -87,8 +87,18 @@ impl Planner {
         self.actions.insert(s, actions);
     }
 
+    /// The states seen, in order of first sight.
+    pub fn states(&self) -> &[TaskState] {
+        &self.order
+    }
+
+    /// The actions `s` offers (empty for a state never offered any).
+    pub fn offered(&self, s: &TaskState) -> &[TaskAction] {
+        self.actions.get(s).map_or(&[], Vec::as_slice)
+    }
+
     /// The prior value of a pair never tried.
-    fn prior(&self, a: TaskAction) -> f64 {
+    pub fn prior(&self, a: TaskAction) -> f64 {
         if self.config.prefer_skills && a.is_manipulation() {
             MANIPULATION_PRIOR.min(self.config.untried)
         } else {

@@ -157,6 +157,7 @@ fn spec(config: &PinballConfig, options: &PinballOptions) -> EnvSpec {
         abstractions: vec![],
         geometry: Some(config.geometry()),
         max_steps: options.max_steps,
+        dt: None,
     }
 }
 

@@ -139,6 +139,7 @@ fn spec(options: &PlayroomOptions) -> EnvSpec {
         abstractions: abstraction_library(),
         geometry: Some(Geometry::default()),
         max_steps: options.max_steps,
+        dt: None,
     }
 }
 

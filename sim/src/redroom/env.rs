@@ -303,6 +303,7 @@ fn spec(room: &Room, options: &RedRoomOptions, features: &[FeatureGeom]) -> EnvS
         abstractions: abstraction_library(room, m),
         geometry: Some(geometry(room, features)),
         max_steps: options.max_steps,
+        dt: Some(1.0 / options.hz),
     }
 }
 

@@ -127,6 +127,16 @@ pub fn run(cmd: ExperimentCommand) -> Result<()> {
     }
 }
 
+/// Prints a study's lines, then `wrote FILE` for every file it wrote.
+fn report(lines: &[String], files: &[PathBuf]) {
+    for l in lines {
+        println!("{l}");
+    }
+    for p in files {
+        println!("wrote {}", p.display());
+    }
+}
+
 /// Writes the CSVs and learning curves of `result` into the harness's output folder, prints
 /// the first/last-ten summary of every condition and the step rate; returns the folder and
 /// the files written.
@@ -138,16 +148,8 @@ fn write_results(
     let dir = harness.out_dir();
     let files = skillbus_experiments::write_results(result, &dir)
         .with_context(|| format!("writing results to {}", dir.display()))?;
-    for c in &result.conditions {
-        println!(
-            "{}",
-            skillbus_experiments::window_summary(c, harness.episodes)
-        );
+    for line in skillbus_experiments::summary_lines(result, harness.episodes, elapsed) {
+        println!("{line}");
     }
-    let steps = skillbus_experiments::total_steps(result);
-    println!(
-        "{steps} steps in {elapsed:.1} s: {:.0} steps/s (all threads, physics included)",
-        steps as f64 / elapsed
-    );
     Ok((dir, files))
 }

@@ -136,7 +136,7 @@ pub fn declare(s: &Shared) -> Result<Endpoints, BusError> {
                 Some(spec) => {
                     if let Err(e) = jobs.send(Job::Env {
                         name,
-                        spec,
+                        spec: Box::new(spec),
                         reply: responder,
                     }) && let Job::Env { reply, .. } = e.0
                     {

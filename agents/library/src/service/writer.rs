@@ -37,7 +37,7 @@ pub enum Job {
     },
     Env {
         name: String,
-        spec: EnvSpec,
+        spec: Box<EnvSpec>,
         reply: Responder<EnvEntry>,
     },
     /// Environments a peer knows; registered here only where this store has none.
@@ -111,7 +111,7 @@ pub fn run(
             }
             Job::Stop => break,
             Job::Retire { id, origin, reply } => w.retire(&mut store, &id, origin, reply),
-            Job::Env { name, spec, reply } => match store.register_env(&name, spec) {
+            Job::Env { name, spec, reply } => match store.register_env(&name, *spec) {
                 Ok(entry) => {
                     tracing::info!("registered env {name}");
                     w.unreachable.remove(&name);

@@ -110,6 +110,11 @@ pub struct EnvSpec {
     pub geometry: Option<Geometry>,
     /// Episode step cap, if any.
     pub max_steps: Option<u64>,
+    /// Simulated seconds per step, when every step lasts the same (the Red Room's `1/hz`);
+    /// `None` when steps are not a fixed time (Pinball's are 20 physics substeps of no stated
+    /// duration).
+    #[serde(default)]
+    pub dt: Option<f64>,
 }
 
 /// Start a new episode; `seed` makes the start state reproducible.
