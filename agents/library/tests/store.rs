@@ -353,7 +353,7 @@ fn replay_policies_are_kept_and_replicated() {
     let mut a = open(&dir, "a.db");
     let mut with = skill("push", 1);
     with.replay = Some(skillbus_bus::msg::SplinePolicy {
-        knots: vec![vec![0.1, -0.2, 0.3], vec![0.15, -0.2, 0.31]],
+        knots: vec![vec![0.1, -0.2, 0.3, 0.0], vec![0.15, -0.2, 0.31, 0.0]],
     });
     a.put(with.clone(), Origin::Bus).unwrap();
     a.put(skill("plain", 1), Origin::Bus).unwrap();
