@@ -151,11 +151,13 @@ fn segmented(s: &StepRecord) -> bool {
 /// The library's skills from a segmentation of `demos` (in the request's order): every skill
 /// of the merged tree, tagged `manipulation` and `object:{kind}` with a spline fitted to the
 /// first demonstration segment merged into it when its abstraction is `endpoint-{f}`,
-/// `navigation` otherwise. Version 0: the store numbers them.
+/// `navigation` otherwise; `agent` (whose demonstrations they were) is their provenance, the
+/// segmenting service named in its note. Version 0: the store numbers them.
 pub fn acquired_skills(
     spec: &EnvSpec,
     reply: &SegmentReply,
     demos: &[Trajectory],
+    agent: &str,
 ) -> Vec<SkillDef> {
     reply
         .tree
@@ -164,6 +166,9 @@ pub fn acquired_skills(
         .map(|def| {
             let mut def = def.clone();
             def.version = 0;
+            def.provenance.agent = agent.to_owned();
+            def.provenance.note =
+                format!("segmented by {}; {}", reply.service, def.provenance.note);
             let first = reply.segments.iter().zip(demos).find_map(|(segs, t)| {
                 segs.segments
                     .iter()

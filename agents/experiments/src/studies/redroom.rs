@@ -251,7 +251,7 @@ impl RedRoomStudy {
             kept.push(k);
         }
         let reply = builder.reply("experiment", &config)?;
-        let library = acquired_skills(spec, &reply, &trajectories);
+        let library = acquired_skills(spec, &reply, &trajectories, "experiment");
         let mut rows = Vec::with_capacity(demos.len());
         let mut path = Vec::new();
         for (d, chain) in reply.segments.iter().enumerate() {

@@ -296,6 +296,16 @@ pub fn write(
         reference.len(),
         reference.join(", ")
     ));
+    // Table 6.1 for run 0's first demonstration.
+    if let Some(rows) = runs.first().and_then(|r| r.segmentations.first()) {
+        lines.push("  skill  abstraction      steps      description".to_owned());
+        for x in rows {
+            lines.push(format!(
+                "  {:<5}  {:<15}  {:>4}–{:<4}  {}",
+                x.letter, x.abstraction, x.start, x.end, x.description
+            ));
+        }
+    }
     lines.push(format!(
         "task 2, first completion: innate {:.1} ± {:.1} min, skills {:.1} ± {:.1} min; ratio {:.2}; Welch t = {:.2}, df = {:.1}, p = {:.2e} (two-sided); ranges {}",
         a.mean,

@@ -87,7 +87,13 @@ pub fn show(r: &SkillRecord, versions: &[u32]) -> String {
     field(
         "initiation",
         match c.kind {
-            ClassifierKind::Always => "always".to_owned(),
+            ClassifierKind::Always => match c.max_distance {
+                None => "always".to_owned(),
+                Some(d) => format!(
+                    "within {d:.3} of one of {} demonstrated states",
+                    c.positives.len()
+                ),
+            },
             k => format!(
                 "{k:?}, degree {} over {} inputs, {} weights{}",
                 c.degree,

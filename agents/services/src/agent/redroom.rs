@@ -215,7 +215,7 @@ impl RedRoomRun {
             reply.tree.skills.len(),
             trajectories.len()
         );
-        for def in acquired_skills(&spec, &reply, &trajectories) {
+        for def in acquired_skills(&spec, &reply, &trajectories, name.as_str()) {
             let ack = library.put(&def).map_err(|source| AgentError::Store {
                 id: def.id.clone(),
                 source,
