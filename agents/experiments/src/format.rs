@@ -251,6 +251,60 @@ pub const DEMOS_COLUMNS: [&str; 8] = [
     "wall_seconds",
 ];
 
+/// Columns of `task1-episodes.csv` (`experiment redroom`): `run` (from 0), `episode` (from
+/// 0), `minutes` — simulated minutes of that learning episode of task 1.
+pub const REDROOM_EPISODES_COLUMNS: [&str; 3] = ["run", "episode", "minutes"];
+
+/// Columns of `task1-summary.csv`: per `episode` (from 0), over the runs: `n`, `mean` and `sd`
+/// of the minutes, `ci95` (Student-t 95 % half-width).
+pub const REDROOM_SUMMARY_COLUMNS: [&str; 5] = ["episode", "n", "mean", "sd", "ci95"];
+
+/// Columns of `sequences.csv`: per `run`, the last learning episode's number of `decisions`
+/// and the decisions' names, space-separated (`sequence`).
+pub const REDROOM_SEQUENCES_COLUMNS: [&str; 3] = ["run", "decisions", "sequence"];
+
+/// Columns of `skills.csv` (Table 6.1), one row per segment of each demonstration:
+///
+/// | column | type | meaning |
+/// |---|---|---|
+/// | `run`, `demo` | integer | the run and its demonstration, from 0 |
+/// | `letter` | text | the segment's letter within the demonstration, from `a` |
+/// | `abstraction` | text | the abstraction CST chose |
+/// | `description` | text | the controllers the segment covers, each with the share of its steps covered |
+/// | `start`, `end` | integer | its steps among the demonstration's segmented steps, `start..end` |
+pub const REDROOM_SKILLS_COLUMNS: [&str; 7] = [
+    "run",
+    "demo",
+    "letter",
+    "abstraction",
+    "description",
+    "start",
+    "end",
+];
+
+/// Columns of `task2.csv` (Fig. 6.6): per `run` and `condition` (`innate` controllers only,
+/// or acquired `skills`), the simulated `minutes` to the first completion of task 2.
+pub const REDROOM_TASK2_COLUMNS: [&str; 3] = ["run", "condition", "minutes"];
+
+/// Columns of `task2-test.csv`: Welch's two-sided test of `a` (innate) against `b` (skills):
+/// runs, means and sds of each, `ratio` of the means b/a, `t`, `df`, `p_two_sided`, and
+/// `overlap` (`true` when the two samples' ranges overlap).
+pub const REDROOM_TASK2_TEST_COLUMNS: [&str; 13] = [
+    "a",
+    "b",
+    "n_a",
+    "n_b",
+    "mean_a",
+    "mean_b",
+    "sd_a",
+    "sd_b",
+    "ratio",
+    "t",
+    "df",
+    "p_two_sided",
+    "overlap",
+];
+
 /// One row of a per-episode file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeRow {

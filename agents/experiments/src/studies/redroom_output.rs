@@ -1,19 +1,8 @@
-//! What `experiment redroom` writes, and the lines it prints.
-//!
-//! * `task1-episodes.csv`: `run,episode,minutes` — simulated minutes of each learning episode
-//!   of task 1 (episodes from 0);
-//! * `task1-summary.csv`: `episode,n,mean,sd,ci95` over the runs; `task1.png`/`.svg`: Fig. 6.4;
-//! * `sequences.csv`: `run,decisions,sequence` — the last learning episode's task-level
-//!   decisions, space-separated;
-//! * `skills.csv`: `run,demo,letter,abstraction,description,start,end` — each demonstration's
-//!   segments (Table 6.1): the abstraction CST chose, the controllers the segment covers (with
-//!   the share of each), and its steps among the demonstration's segmented steps;
-//! * `segments.png`/`.svg`: Fig. 6.5, run 0's first demonstration coloured by skill;
-//! * `task2.csv`: `run,condition,minutes` — simulated minutes to the first completion of task 2
-//!   with `innate` controllers only or with acquired `skills`; `task2.png`/`.svg`: Fig. 6.6;
-//! * `task2-test.csv`: `a,b,n_a,n_b,mean_a,mean_b,sd_a,sd_b,ratio,t,df,p_two_sided,overlap` —
-//!   Welch's two-sided test of innate (a) against skills (b), the ratio of the means b/a, and
-//!   whether the two samples' ranges overlap.
+//! What `experiment redroom` writes, and the lines it prints: `task1-episodes.csv`,
+//! `task1-summary.csv` and `task1.png`/`.svg` (Fig. 6.4), `sequences.csv`, `skills.csv`
+//! (Table 6.1), `segments.png`/`.svg` (Fig. 6.5: run 0's first demonstration coloured by
+//! skill), `task2.csv` and `task2.png`/`.svg` (Fig. 6.6), `task2-test.csv`; the columns are
+//! documented in [`crate::format`] (`REDROOM_*_COLUMNS`).
 
 use std::path::{Path, PathBuf};
 
@@ -24,23 +13,11 @@ use skillbus_stats::summarize;
 
 use super::redroom::RedRoomResult;
 use super::{Result, write_text};
-use crate::{Context, ExperimentError};
-
-fn csv_text(rows: impl IntoIterator<Item = Vec<String>>, what: &str) -> Result<String> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for row in rows {
-        w.write_record(&row)
-            .with_context(|| format!("writing {what}"))?;
-    }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| ExperimentError::Invalid(e.to_string()))?;
-    String::from_utf8(bytes).map_err(|e| ExperimentError::Invalid(e.to_string()))
-}
-
-fn header(names: &[&str]) -> Vec<String> {
-    names.iter().map(|s| (*s).to_owned()).collect()
-}
+use crate::format::{
+    REDROOM_EPISODES_COLUMNS, REDROOM_SEQUENCES_COLUMNS, REDROOM_SKILLS_COLUMNS,
+    REDROOM_SUMMARY_COLUMNS, REDROOM_TASK2_COLUMNS, REDROOM_TASK2_TEST_COLUMNS,
+};
+use crate::{Context, CsvText};
 
 /// Whether the ranges of `a` and `b` overlap.
 fn overlap(a: &[f64], b: &[f64]) -> bool {
@@ -74,145 +51,81 @@ pub fn write(
     let runs = &result.runs;
     let episodes = runs.first().map_or(0, |r| r.task1_minutes.len());
 
-    put(
-        "task1-episodes.csv",
-        csv_text(
-            std::iter::once(header(&["run", "episode", "minutes"])).chain(
-                runs.iter().enumerate().flat_map(|(r, run)| {
-                    run.task1_minutes
-                        .iter()
-                        .enumerate()
-                        .map(move |(e, m)| vec![r.to_string(), e.to_string(), m.to_string()])
-                }),
-            ),
-            "task1-episodes.csv",
-        )?,
-    )?;
+    let mut t = CsvText::new(&REDROOM_EPISODES_COLUMNS);
+    for (r, run) in runs.iter().enumerate() {
+        for (e, m) in run.task1_minutes.iter().enumerate() {
+            t.row([r.to_string(), e.to_string(), m.to_string()]);
+        }
+    }
+    put("task1-episodes.csv", t.finish()?)?;
     let per_episode: Vec<_> = (0..episodes)
         .map(|e| summarize(&runs.iter().map(|r| r.task1_minutes[e]).collect::<Vec<_>>()))
         .collect();
-    put(
-        "task1-summary.csv",
-        csv_text(
-            std::iter::once(header(&["episode", "n", "mean", "sd", "ci95"])).chain(
-                per_episode.iter().enumerate().map(|(e, s)| {
-                    vec![
-                        e.to_string(),
-                        s.n.to_string(),
-                        s.mean.to_string(),
-                        s.sd.to_string(),
-                        s.ci95.to_string(),
-                    ]
-                }),
-            ),
-            "task1-summary.csv",
-        )?,
-    )?;
-    put(
-        "sequences.csv",
-        csv_text(
-            std::iter::once(header(&["run", "decisions", "sequence"])).chain(
-                runs.iter().enumerate().map(|(r, run)| {
-                    vec![
-                        r.to_string(),
-                        run.final_sequence.len().to_string(),
-                        run.final_sequence.join(" "),
-                    ]
-                }),
-            ),
-            "sequences.csv",
-        )?,
-    )?;
-    put(
-        "skills.csv",
-        csv_text(
-            std::iter::once(header(&[
-                "run",
-                "demo",
-                "letter",
-                "abstraction",
-                "description",
-                "start",
-                "end",
-            ]))
-            .chain(runs.iter().enumerate().flat_map(|(r, run)| {
-                run.segmentations
-                    .iter()
-                    .enumerate()
-                    .flat_map(move |(d, rows)| {
-                        rows.iter().map(move |row| {
-                            vec![
-                                r.to_string(),
-                                d.to_string(),
-                                row.letter.to_string(),
-                                row.abstraction.clone(),
-                                row.description.clone(),
-                                row.start.to_string(),
-                                row.end.to_string(),
-                            ]
-                        })
-                    })
-            })),
-            "skills.csv",
-        )?,
-    )?;
+    let mut t = CsvText::new(&REDROOM_SUMMARY_COLUMNS);
+    for (e, s) in per_episode.iter().enumerate() {
+        t.row([
+            e.to_string(),
+            s.n.to_string(),
+            s.mean.to_string(),
+            s.sd.to_string(),
+            s.ci95.to_string(),
+        ]);
+    }
+    put("task1-summary.csv", t.finish()?)?;
+    let mut t = CsvText::new(&REDROOM_SEQUENCES_COLUMNS);
+    for (r, run) in runs.iter().enumerate() {
+        t.row([
+            r.to_string(),
+            run.final_sequence.len().to_string(),
+            run.final_sequence.join(" "),
+        ]);
+    }
+    put("sequences.csv", t.finish()?)?;
+    let mut t = CsvText::new(&REDROOM_SKILLS_COLUMNS);
+    for (r, run) in runs.iter().enumerate() {
+        for (d, rows) in run.segmentations.iter().enumerate() {
+            for row in rows {
+                t.row([
+                    r.to_string(),
+                    d.to_string(),
+                    row.letter.to_string(),
+                    row.abstraction.clone(),
+                    row.description.clone(),
+                    row.start.to_string(),
+                    row.end.to_string(),
+                ]);
+            }
+        }
+    }
+    put("skills.csv", t.finish()?)?;
     let innate: Vec<f64> = runs.iter().map(|r| r.task2_innate).collect();
     let skills: Vec<f64> = runs.iter().map(|r| r.task2_skills).collect();
-    put(
-        "task2.csv",
-        csv_text(
-            std::iter::once(header(&["run", "condition", "minutes"])).chain(
-                runs.iter().enumerate().flat_map(|(r, run)| {
-                    [
-                        vec![r.to_string(), "innate".into(), run.task2_innate.to_string()],
-                        vec![r.to_string(), "skills".into(), run.task2_skills.to_string()],
-                    ]
-                }),
-            ),
-            "task2.csv",
-        )?,
-    )?;
+    let mut t = CsvText::new(&REDROOM_TASK2_COLUMNS);
+    for (r, run) in runs.iter().enumerate() {
+        t.row([r.to_string(), "innate".into(), run.task2_innate.to_string()]);
+        t.row([r.to_string(), "skills".into(), run.task2_skills.to_string()]);
+    }
+    put("task2.csv", t.finish()?)?;
     let (a, b) = (summarize(&innate), summarize(&skills));
-    let t = &result.test;
+    let test = &result.test;
     let overlaps = overlap(&innate, &skills);
-    put(
-        "task2-test.csv",
-        csv_text(
-            [
-                header(&[
-                    "a",
-                    "b",
-                    "n_a",
-                    "n_b",
-                    "mean_a",
-                    "mean_b",
-                    "sd_a",
-                    "sd_b",
-                    "ratio",
-                    "t",
-                    "df",
-                    "p_two_sided",
-                    "overlap",
-                ]),
-                vec![
-                    "innate".into(),
-                    "skills".into(),
-                    a.n.to_string(),
-                    b.n.to_string(),
-                    a.mean.to_string(),
-                    b.mean.to_string(),
-                    a.sd.to_string(),
-                    b.sd.to_string(),
-                    (b.mean / a.mean).to_string(),
-                    t.t.to_string(),
-                    t.df.to_string(),
-                    t.p_two_sided.to_string(),
-                    overlaps.to_string(),
-                ],
-            ],
-            "task2-test.csv",
-        )?,
-    )?;
+    let mut t = CsvText::new(&REDROOM_TASK2_TEST_COLUMNS);
+    t.row([
+        "innate".to_owned(),
+        "skills".to_owned(),
+        a.n.to_string(),
+        b.n.to_string(),
+        a.mean.to_string(),
+        b.mean.to_string(),
+        a.sd.to_string(),
+        b.sd.to_string(),
+        (b.mean / a.mean).to_string(),
+        test.t.to_string(),
+        test.df.to_string(),
+        test.p_two_sided.to_string(),
+        overlaps.to_string(),
+    ]);
+    put("task2-test.csv", t.finish()?)?;
 
     // Figures.
     let curve = |name: &str, values: Vec<(f64, f64, f64)>| Curve {
@@ -313,9 +226,9 @@ pub fn write(
         b.mean,
         b.sd,
         b.mean / a.mean,
-        t.t,
-        t.df,
-        t.p_two_sided,
+        test.t,
+        test.df,
+        test.p_two_sided,
         if overlaps { "overlap" } else { "do not overlap" }
     ));
     for f in &files {
