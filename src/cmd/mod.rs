@@ -13,6 +13,7 @@ mod library;
 mod playroom_agent;
 mod playroom_args;
 mod ps;
+mod record;
 mod report;
 mod serve;
 mod sim;
@@ -73,6 +74,13 @@ pub enum Command {
     Demo(demo::DemoCommand),
     /// Render the learning curves of every experiment result in a folder (PNG and SVG).
     Report(report::ReportArgs),
+    /// Record the bus into an MCAP file (one channel per key, payloads as they travelled).
+    Record(record::RecordArgs),
+    /// Publish a recording again: its timing scaled by --rate, or --max (as fast as possible,
+    /// lossless).
+    Replay(record::ReplayArgs),
+    /// What an MCAP recording holds: duration, messages per channel and schema, compression.
+    Info(record::InfoArgs),
     /// Welch tests, window by window, between two conditions' per-episode CSVs (and paired
     /// t-tests when their runs share seeds).
     Compare(compare::CompareArgs),
@@ -93,6 +101,9 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),
+        Command::Record(a) => record::record(&cli.bus, a).map(|()| ExitCode::SUCCESS),
+        Command::Replay(a) => record::replay_file(&cli.bus, a).map(|()| ExitCode::SUCCESS),
+        Command::Info(a) => record::info(a).map(|()| ExitCode::SUCCESS),
         Command::Compare(a) => compare::run(a).map(|()| ExitCode::SUCCESS),
         Command::Demo(c) => demo::run(c).map(|()| ExitCode::SUCCESS),
     }

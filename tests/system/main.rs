@@ -10,6 +10,7 @@ mod learners;
 mod library;
 mod mesh;
 mod presence;
+mod record;
 mod redroom;
 mod redroom_transfer;
 mod remote_env;

@@ -140,6 +140,18 @@ impl Keys {
         format!("skillbus/{}/{}", self.ns, rest)
     }
 
+    /// The full key of `rest`, a key expression relative to the namespace (`sim/*/transitions`).
+    pub fn under(&self, rest: &str) -> String {
+        self.key(format_args!("{rest}"))
+    }
+
+    /// `key` relative to the namespace, if it lies in it.
+    pub fn relative<'k>(&self, key: &'k str) -> Option<&'k str> {
+        key.strip_prefix("skillbus/")?
+            .strip_prefix(self.ns.as_str())?
+            .strip_prefix('/')
+    }
+
     /// `sim/{env}/spec`: queryable answering the EnvSpec.
     pub fn sim_spec(&self, env: &Name) -> String {
         self.key(format_args!("sim/{env}/spec"))

@@ -1,0 +1,173 @@
+//! The recording format: an MCAP file (zstd chunks, message and chunk indexes, a summary)
+//! with one channel per key. A channel's topic is its key relative to the namespace
+//! (`sim/pinball/transitions`), its message encoding `cbor` (skillbus payloads are CBOR), its
+//! schema the skillbus schema the message was published with (the part of the Zenoh encoding
+//! after `;`, e.g. `skillbus.Transition.v1`; no schema data: MCAP's "no schema available"), and
+//! its metadata `zenoh_encoding`, the whole Zenoh encoding, so a replay publishes exactly what
+//! was received. Joins and leaves of processes are JSON messages
+//! `{"key": "alive/{role}/{instance}", "event": "join" | "leave"}` on [`LIVELINESS_TOPIC`].
+
+use std::collections::{BTreeMap, HashMap};
+use std::io::{Seek, Write};
+
+/// The channel of liveliness joins and leaves.
+pub const LIVELINESS_TOPIC: &str = "_liveliness";
+/// The channel metadata key holding the Zenoh encoding.
+pub const ZENOH_ENCODING: &str = "zenoh_encoding";
+/// Chunks are closed at this size (and at least every second by the recorder).
+pub const CHUNK_BYTES: u64 = 1 << 20;
+
+/// Why a recording could not be written or read.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{path}: {source}")]
+    Mcap {
+        path: String,
+        #[source]
+        source: mcap::McapError,
+    },
+    #[error(transparent)]
+    Bus(#[from] skillbus_bus::BusError),
+}
+
+/// An MCAP recording being written: channels are added as new keys appear.
+pub struct Recording<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    path: String,
+    schemas: HashMap<String, u16>,
+    channels: HashMap<String, u16>,
+    sequence: u32,
+}
+
+impl<W: Write + Seek> std::fmt::Debug for Recording<W> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Recording")
+            .field("path", &self.path)
+            .field("channels", &self.channels.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl<W: Write + Seek> Recording<W> {
+    /// Starts a recording into `w`; `path` names it in errors.
+    ///
+    /// # Errors
+    /// The header cannot be written.
+    pub fn new(w: W, path: &str) -> Result<Recording<W>, RecordError> {
+        let writer = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .chunk_size(Some(CHUNK_BYTES))
+            .profile("")
+            .library(concat!("skillbus-record ", env!("CARGO_PKG_VERSION")))
+            .create(w)
+            .map_err(|e| mcap_err(path, e))?;
+        Ok(Recording {
+            writer,
+            path: path.to_owned(),
+            schemas: HashMap::new(),
+            channels: HashMap::new(),
+            sequence: 0,
+        })
+    }
+
+    /// Appends one message received on `topic` (relative key) with Zenoh encoding `encoding`
+    /// at `time_ns` (nanoseconds since the Unix epoch).
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn write(
+        &mut self,
+        topic: &str,
+        encoding: &str,
+        payload: &[u8],
+        time_ns: u64,
+    ) -> Result<(), RecordError> {
+        let channel = self.channel(topic, encoding)?;
+        self.sequence = self.sequence.wrapping_add(1);
+        let header = mcap::records::MessageHeader {
+            channel_id: channel,
+            sequence: self.sequence,
+            log_time: time_ns,
+            publish_time: time_ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, payload)
+            .map_err(|e| mcap_err(&self.path, e))
+    }
+
+    /// Appends a join (`joined`) or leave of the process whose liveliness key is `key`.
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn write_liveliness(
+        &mut self,
+        key: &str,
+        joined: bool,
+        time_ns: u64,
+    ) -> Result<(), RecordError> {
+        let event = serde_json::json!({"key": key, "event": if joined { "join" } else { "leave" }});
+        let bytes = event.to_string().into_bytes();
+        self.write(LIVELINESS_TOPIC, "application/json", &bytes, time_ns)
+    }
+
+    /// Closes the current chunk, so everything written so far survives a crash.
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn flush(&mut self) -> Result<(), RecordError> {
+        self.writer.flush().map_err(|e| mcap_err(&self.path, e))
+    }
+
+    /// Writes the indexes and summary; the file is complete.
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn finish(mut self) -> Result<mcap::read::Summary, RecordError> {
+        self.writer.finish().map_err(|e| mcap_err(&self.path, e))
+    }
+
+    fn channel(&mut self, topic: &str, encoding: &str) -> Result<u16, RecordError> {
+        if let Some(&id) = self.channels.get(topic) {
+            return Ok(id);
+        }
+        let (message_encoding, schema_name) = match encoding.split_once(';') {
+            Some((_, schema)) => ("cbor", Some(schema)),
+            None if encoding == "application/json" => ("json", None),
+            None => ("", None),
+        };
+        let schema = match schema_name {
+            None => 0,
+            Some(name) => match self.schemas.get(name) {
+                Some(&id) => id,
+                None => {
+                    let id = self
+                        .writer
+                        .add_schema(name, "", &[])
+                        .map_err(|e| mcap_err(&self.path, e))?;
+                    self.schemas.insert(name.to_owned(), id);
+                    id
+                }
+            },
+        };
+        let metadata = BTreeMap::from([(ZENOH_ENCODING.to_owned(), encoding.to_owned())]);
+        let id = self
+            .writer
+            .add_channel(schema, topic, message_encoding, &metadata)
+            .map_err(|e| mcap_err(&self.path, e))?;
+        self.channels.insert(topic.to_owned(), id);
+        Ok(id)
+    }
+}
+
+pub(crate) fn mcap_err(path: &str, source: mcap::McapError) -> RecordError {
+    RecordError::Mcap {
+        path: path.to_owned(),
+        source,
+    }
+}
