@@ -3,8 +3,8 @@
 # tidy and cross-process system tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# The Python client example's test runs the venv's interpreter (set up once, then reused).
-if ! .venv/bin/python -c 'import zenoh, cbor2' 2>/dev/null; then
+# The Python examples' tests run the venv's interpreter (set up once, then reused).
+if ! .venv/bin/python -c 'import zenoh, cbor2, mcap' 2>/dev/null; then
     python3 -m venv .venv
     .venv/bin/pip install --quiet --disable-pip-version-check -r examples/python/requirements.txt
 fi

@@ -3,7 +3,7 @@
 //! a replica catching up after downtime, acknowledged writes surviving SIGKILL, and the Python
 //! client example.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
@@ -494,25 +494,9 @@ fn acknowledged_writes_survive_sigkill_of_the_store() {
     }
 }
 
-/// The virtual environment's Python, set up by scripts/test.sh.
-fn python() -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    if let Some(p) = std::env::var_os("SKILLBUS_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let venv = root.join(".venv/bin/python");
-    if venv.exists() {
-        return venv;
-    }
-    panic!(
-        "the Python client test needs a Python with eclipse-zenoh and cbor2: run scripts/test.sh \
-         (it creates .venv), or set SKILLBUS_PYTHON to such an interpreter"
-    );
-}
-
 #[test]
 fn the_python_example_lists_and_asks_for_applicable_skills() {
-    let python = python();
+    let python = crate::support::python();
     let hub = Hub::new("library-python");
     let dir = tempfile::tempdir().unwrap();
     let _store = serve(

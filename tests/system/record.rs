@@ -1,6 +1,6 @@
 //! `skillbus record` and `skillbus info` with real processes: a recording stopped with SIGTERM
 //! is complete (summary, zstd chunks) and holds every message of the run on its key's channel
-//! with its schema; `replay --max` delivers every one of them again; a recorder killed with
+//! with its schema, readable by Python's `mcap`; `replay --max` delivers every one of them again; a recorder killed with
 //! SIGKILL leaves a file read up to its last chunk.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -68,6 +68,32 @@ fn a_recording_holds_every_message_and_survives_sigkill() {
     assert_eq!(transitions.message_encoding, "cbor");
     // The agent's join and leave.
     assert!(count(&info, "_liveliness") >= 2, "{info:?}");
+
+    // Python's `mcap` reads it and cbor2 decodes its payloads.
+    let script =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/read_recording.py");
+    let out = std::process::Command::new(crate::support::python())
+        .arg(&script)
+        .arg(&path)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = text
+        .lines()
+        .find(|l| l.contains("\"sim/pinball/transitions\""))
+        .unwrap_or_else(|| panic!("{text}"));
+    let v: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(v["messages"], 900, "{line}");
+    assert_eq!(v["schema"], "skillbus.Transition/v1", "{line}");
+    assert!(
+        v["fields"].as_array().unwrap().iter().any(|f| f == "state"),
+        "{line}"
+    );
 
     // Replayed as fast as possible: every message arrives, on its key, with its encoding.
     let got = std::sync::Arc::new(std::sync::Mutex::new(std::collections::BTreeMap::<
