@@ -45,13 +45,14 @@ fn all_files() -> Vec<PathBuf> {
 }
 
 /// The workspace's crates that do I/O on the bus: the transport, the services, the skill
-/// store, and the CLI. Every other member is an algorithm crate (or the wire contract) and must
+/// store, the recorder, and the CLI. Every other member is an algorithm crate (or the wire contract) and must
 /// not have zenoh or tokio anywhere in its dependency tree.
 const TRANSPORT_CRATES: &[&str] = &[
     "skillbus",
     "skillbus-bus",
     "skillbus-services",
     "skillbus-library",
+    "skillbus-record",
     "skillbus-test-support",
 ];
 
@@ -63,6 +64,7 @@ const TRANSPORT_DIRS: &[&str] = &[
     "bus/transport/",
     "agents/services/",
     "agents/library/",
+    "bus/record/",
 ];
 
 /// Whether `rel` (a path relative to the repo root) may touch the transport.
