@@ -32,8 +32,21 @@ pub enum RecordError {
         #[source]
         source: mcap::McapError,
     },
+    #[error("{path}: not an MCAP file (it does not start with the MCAP magic bytes)")]
+    NotMcap { path: String },
     #[error(transparent)]
     Bus(#[from] skillbus_bus::BusError),
+}
+
+/// Refuses `bytes` that are not an MCAP file (a recording cut short still starts right).
+pub(crate) fn check_magic(path: &str, bytes: &[u8]) -> Result<(), RecordError> {
+    if bytes.starts_with(mcap::MAGIC) {
+        Ok(())
+    } else {
+        Err(RecordError::NotMcap {
+            path: path.to_owned(),
+        })
+    }
 }
 
 /// An MCAP recording being written: channels are added as new keys appear.

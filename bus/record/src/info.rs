@@ -1,11 +1,12 @@
 //! [`Info`]: what a recording holds — its duration, the messages of each channel with their
 //! schemas, its size and compression — from the summary of a complete file, or by reading a
-//! file cut short (a recorder killed outright) up to its last whole chunk.
+//! file cut short (a recorder killed outright) up to its last whole chunk; anything that is not
+//! MCAP is refused, naming the file.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::file::{RecordError, mcap_err};
+use crate::file::{RecordError, check_magic, mcap_err};
 
 /// One channel of a recording.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -47,6 +48,7 @@ impl Info {
             path: name.clone(),
             source,
         })?;
+        check_magic(&name, &bytes)?;
         let summary = mcap::Summary::read(&bytes).ok().flatten();
         match summary {
             Some(s) if s.stats.is_some() => Ok(from_summary(&name, bytes.len() as u64, &s)),

@@ -12,7 +12,7 @@ use zenoh::bytes::Encoding;
 use zenoh::key_expr::OwnedKeyExpr;
 use zenoh::qos::CongestionControl;
 
-use crate::file::{LIVELINESS_TOPIC, RecordError, ZENOH_ENCODING, mcap_err};
+use crate::file::{LIVELINESS_TOPIC, RecordError, ZENOH_ENCODING, check_magic, mcap_err};
 
 /// How to replay.
 #[derive(Debug, Clone, PartialEq)]
@@ -45,6 +45,7 @@ pub fn replay(bus: &Bus, path: &Path, config: &ReplayConfig) -> Result<ReplaySta
         path: name.clone(),
         source,
     })?;
+    check_magic(&name, &bytes)?;
     let keys = bus.keys();
     let only: Vec<OwnedKeyExpr> = config
         .keys

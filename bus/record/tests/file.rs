@@ -56,3 +56,18 @@ fn a_recording_counts_its_channels_and_a_cut_file_keeps_its_closed_chunks() {
     assert!(!info.complete);
     assert_eq!(info.messages, 101, "{info:?}");
 }
+
+#[test]
+fn a_file_that_is_not_a_recording_is_named_in_the_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = dir.path().join("notes.txt");
+    std::fs::write(&text, "not an MCAP file at all").unwrap();
+    let e = Info::read(&text).unwrap_err().to_string();
+    assert!(e.starts_with(&text.display().to_string()), "{e}");
+    let missing = dir.path().join("missing.mcap");
+    let e = Info::read(&missing).unwrap_err().to_string();
+    assert!(
+        e.contains("missing.mcap") && e.contains("No such file"),
+        "{e}"
+    );
+}
