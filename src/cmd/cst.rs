@@ -2,7 +2,8 @@
 //! (`skillbus_experiments::segment`), the tree printed and its skills written (CBOR and JSON).
 //!
 //! Trajectory files: `*.cbor` holds one `Trajectory` as `skillbus_wire::codec` writes it;
-//! anything else is CSV in the format of `skillbus_experiments::trajectory_csv`.
+//! `*.mcap` is a recording (`skillbus_record::experience`); anything else is CSV in the
+//! format of `skillbus_experiments::trajectory_csv`.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -26,10 +27,12 @@ pub enum CstCommand {
 
 #[derive(Debug, Args)]
 pub struct SegmentArgs {
-    /// Trajectory files: CSV or CBOR `Trajectory` (formats below).
+    /// Trajectory files: CSV, CBOR `Trajectory` (formats below) or an MCAP recording (its
+    /// trajectories and its transitions' whole episodes).
     #[arg(required = true)]
     pub files: Vec<PathBuf>,
-    /// The models are the abstractions of this env's spec (asked on `sim/{env}/spec`).
+    /// The models are the abstractions of this env's spec (a recording's, or asked on
+    /// `sim/{env}/spec`); of a recording, only this env's trajectories are used.
     #[arg(long, conflicts_with = "library")]
     pub env: Option<String>,
     /// The models are the abstractions in this JSON file (a list of Abstractions).
@@ -57,8 +60,26 @@ pub fn run(bus: &BusArgs, cmd: CstCommand) -> Result<()> {
 
 fn segment(bus_args: &BusArgs, a: SegmentArgs) -> Result<()> {
     let mut trajectories = Vec::new();
+    let mut specs = std::collections::BTreeMap::new();
     for f in &a.files {
-        trajectories.extend(files::read_trajectory_file(f)?);
+        if f.extension().is_none_or(|e| e != "mcap") {
+            trajectories.extend(files::read_trajectory_file(f)?);
+            continue;
+        }
+        let mut x = skillbus_record::experience(std::slice::from_ref(f))?;
+        x.trajectories.append(&mut x.episodes);
+        if let Some(env) = &a.env {
+            x.trajectories.retain(|t| t.env == *env);
+        }
+        println!(
+            "{}: {} trajectories ({} partial episodes and {} repeats left out)",
+            f.display(),
+            x.trajectories.len(),
+            x.partial,
+            x.duplicates
+        );
+        trajectories.append(&mut x.trajectories);
+        specs.append(&mut x.specs);
     }
     if trajectories.is_empty() {
         bail!("no trajectories in {:?}", a.files);
@@ -67,12 +88,18 @@ fn segment(bus_args: &BusArgs, a: SegmentArgs) -> Result<()> {
     // The bus is only needed to ask an env's spec.
     let (abstractions, shape, env) = match (&a.env, &a.library) {
         (Some(env), None) => {
-            let bus = bus_args.open()?;
-            let name = Name::new("env", env.as_str())?;
-            let spec: EnvSpec = bus
-                .get(&bus.keys().sim_spec(&name), Duration::from_secs(5))
-                .with_context(|| format!("asking sim/{env}/spec"))?;
-            bus.close()?;
+            let spec: EnvSpec = match specs.remove(env) {
+                Some(spec) => spec,
+                None => {
+                    let bus = bus_args.open()?;
+                    let name = Name::new("env", env.as_str())?;
+                    let spec = bus
+                        .get(&bus.keys().sim_spec(&name), Duration::from_secs(5))
+                        .with_context(|| format!("asking sim/{env}/spec"))?;
+                    bus.close()?;
+                    spec
+                }
+            };
             if spec.abstractions.is_empty() {
                 bail!("env {env} offers no abstractions");
             }

@@ -1,12 +1,12 @@
-//! `skillbus record` and `skillbus info`: the bus into an MCAP file, and what a file holds
-//! (`skillbus_record`).
+//! `skillbus record`, `replay` and `info`: the bus into MCAP files and back, and what a file
+//! holds (`skillbus_record`).
 
 use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use skillbus_record::{Info, RecordConfig, Recorder, ReplayConfig, replay};
+use skillbus_record::{Info, RecordConfig, Recorder, ReplayConfig, ViewConfig, replay};
 
 use super::BusArgs;
 
@@ -23,12 +23,22 @@ pub struct RecordArgs {
     /// Stop after this many seconds (default: at Ctrl-C).
     #[arg(long)]
     pub duration: Option<f64>,
+    /// Start a new file (NAME-1.mcap, NAME-2.mcap, …) when one reaches this many MB.
+    #[arg(long, value_name = "MB")]
+    pub split_size: Option<f64>,
+    /// Scenes per second of each environment on the Foxglove channels (0: one per transition).
+    #[arg(long, default_value_t = 30.0)]
+    pub scene_hz: f64,
+    /// Raw channels only: no Foxglove channels (scenes, episode statistics, log).
+    #[arg(long)]
+    pub no_views: bool,
 }
 
 #[derive(Debug, Args)]
 pub struct InfoArgs {
-    /// An MCAP recording.
-    pub file: PathBuf,
+    /// MCAP recordings.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
     /// As JSON.
     #[arg(long)]
     pub json: bool,
@@ -36,8 +46,9 @@ pub struct InfoArgs {
 
 #[derive(Debug, Args)]
 pub struct ReplayArgs {
-    /// An MCAP recording (of `skillbus record`).
-    pub file: PathBuf,
+    /// An MCAP recording (of `skillbus record`); the files of a split one, in order.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
     /// Play the recorded timing this many times faster.
     #[arg(long, default_value_t = 1.0, conflicts_with = "max")]
     pub rate: f64,
@@ -60,6 +71,21 @@ pub struct ReplayArgs {
 }
 
 pub fn record(bus_args: &BusArgs, a: RecordArgs) -> Result<()> {
+    if !(a.scene_hz >= 0.0 && a.scene_hz.is_finite()) {
+        anyhow::bail!("--scene-hz {} must be a finite number ≥ 0", a.scene_hz);
+    }
+    let split_bytes = match a.split_size {
+        Some(mb) if mb > 0.0 && mb.is_finite() => Some((mb * 1e6) as u64),
+        Some(mb) => anyhow::bail!("--split-size {mb} must be a positive number of MB"),
+        None => None,
+    };
+    let views = (!a.no_views).then(|| ViewConfig {
+        scene_interval_ns: if a.scene_hz > 0.0 {
+            (1e9 / a.scene_hz) as u64
+        } else {
+            0
+        },
+    });
     let shutdown = crate::signal::shutdown_channel()?;
     let (bus, _presence) = bus_args.open_as("record")?;
     let recorder = Recorder::start(
@@ -68,6 +94,8 @@ pub fn record(bus_args: &BusArgs, a: RecordArgs) -> Result<()> {
             keys: a.keys,
             exclude: a.exclude,
             path: a.output.clone(),
+            views,
+            split_bytes,
         },
     )?;
     tracing::info!("recording into {}", a.output.display());
@@ -81,22 +109,30 @@ pub fn record(bus_args: &BusArgs, a: RecordArgs) -> Result<()> {
             let _ = shutdown.recv();
         }
     }
-    let (stats, _) = recorder.stop()?;
+    let stats = recorder.stop()?;
+    let files: Vec<String> = stats
+        .files
+        .iter()
+        .map(|f| f.display().to_string())
+        .collect();
     println!(
-        "recorded {} messages and {} joins/leaves into {}",
+        "recorded {} messages, {} joins/leaves and {} derived messages into {}",
         stats.messages,
         stats.liveliness,
-        a.output.display()
+        stats.derived,
+        files.join(", ")
     );
     Ok(())
 }
 
 pub fn info(a: InfoArgs) -> Result<()> {
-    let info = Info::read(&a.file)?;
-    if a.json {
-        println!("{}", serde_json::to_string_pretty(&info)?);
-    } else {
-        print!("{}", info.render());
+    for (k, file) in a.files.iter().enumerate() {
+        let info = Info::read(file)?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&info)?);
+        } else {
+            print!("{}{}", if k > 0 { "\n" } else { "" }, info.render());
+        }
     }
     Ok(())
 }
@@ -112,11 +148,12 @@ pub fn replay_file(bus_args: &BusArgs, a: ReplayArgs) -> Result<()> {
         keys: a.keys,
         passes: if a.repeat { u32::MAX } else { 1 },
     };
-    let stats = replay(&bus, &a.file, &config)?;
+    let stats = replay(&bus, &a.files, &config)?;
+    let files: Vec<String> = a.files.iter().map(|f| f.display().to_string()).collect();
     println!(
         "replayed {} messages from {} ({} left out)",
         stats.messages,
-        a.file.display(),
+        files.join(", "),
         stats.skipped
     );
     Ok(())

@@ -10,8 +10,14 @@
 use std::collections::{BTreeMap, HashMap};
 use std::io::{Seek, Write};
 
+use skillbus_bus::msg::{EnvSpec, Message};
+
+use crate::foxglove::schemas::{self, Schema};
+
 /// The channel of liveliness joins and leaves.
 pub const LIVELINESS_TOPIC: &str = "_liveliness";
+/// The channels of environment specs: `_spec/{env}`.
+pub const SPEC_TOPIC: &str = "_spec/";
 /// The channel metadata key holding the Zenoh encoding.
 pub const ZENOH_ENCODING: &str = "zenoh_encoding";
 /// Chunks are closed at this size (and at least every second by the recorder).
@@ -51,11 +57,12 @@ pub(crate) fn check_magic(path: &str, bytes: &[u8]) -> Result<(), RecordError> {
 
 /// An MCAP recording being written: channels are added as new keys appear.
 pub struct Recording<W: Write + Seek> {
-    writer: mcap::Writer<W>,
+    writer: mcap::Writer<Counted<W>>,
     path: String,
     schemas: HashMap<String, u16>,
     channels: HashMap<String, u16>,
     sequence: u32,
+    end: std::sync::Arc<std::sync::atomic::AtomicU64>,
 }
 
 impl<W: Write + Seek> std::fmt::Debug for Recording<W> {
@@ -73,12 +80,17 @@ impl<W: Write + Seek> Recording<W> {
     /// # Errors
     /// The header cannot be written.
     pub fn new(w: W, path: &str) -> Result<Recording<W>, RecordError> {
+        let end = std::sync::Arc::new(std::sync::atomic::AtomicU64::new(0));
         let writer = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .chunk_size(Some(CHUNK_BYTES))
             .profile("")
             .library(concat!("skillbus-record ", env!("CARGO_PKG_VERSION")))
-            .create(w)
+            .create(Counted {
+                inner: w,
+                pos: 0,
+                end: end.clone(),
+            })
             .map_err(|e| mcap_err(path, e))?;
         Ok(Recording {
             writer,
@@ -86,6 +98,7 @@ impl<W: Write + Seek> Recording<W> {
             schemas: HashMap::new(),
             channels: HashMap::new(),
             sequence: 0,
+            end,
         })
     }
 
@@ -102,6 +115,10 @@ impl<W: Write + Seek> Recording<W> {
         time_ns: u64,
     ) -> Result<(), RecordError> {
         let channel = self.channel(topic, encoding)?;
+        self.append(channel, payload, time_ns)
+    }
+
+    fn append(&mut self, channel: u16, payload: &[u8], time_ns: u64) -> Result<(), RecordError> {
         self.sequence = self.sequence.wrapping_add(1);
         let header = mcap::records::MessageHeader {
             channel_id: channel,
@@ -126,7 +143,51 @@ impl<W: Write + Seek> Recording<W> {
     ) -> Result<(), RecordError> {
         let event = serde_json::json!({"key": key, "event": if joined { "join" } else { "leave" }});
         let bytes = event.to_string().into_bytes();
-        self.write(LIVELINESS_TOPIC, "application/json", &bytes, time_ns)
+        self.write_derived(LIVELINESS_TOPIC, &schemas::LIVELINESS, &bytes, time_ns)
+    }
+
+    /// Appends a JSON message of a derived channel (one the recorder makes, not a bus key:
+    /// it has no Zenoh encoding, so replay leaves it out).
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn write_derived(
+        &mut self,
+        topic: &str,
+        schema: &Schema,
+        json: &[u8],
+        time_ns: u64,
+    ) -> Result<(), RecordError> {
+        let channel = match self.channels.get(topic) {
+            Some(&id) => id,
+            None => {
+                let schema_id = self.schema(schema.name, "jsonschema", &schema.bytes())?;
+                self.add_channel(topic, schema_id, "json", BTreeMap::new())?
+            }
+        };
+        self.append(channel, json, time_ns)
+    }
+
+    /// Appends an environment's spec (CBOR, as `sim/{env}/spec` answered it) on
+    /// `_spec/{env}`: offline tools read the env's abstractions and geometry there.
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn write_spec(&mut self, env: &str, cbor: &[u8], time_ns: u64) -> Result<(), RecordError> {
+        let topic = format!("{SPEC_TOPIC}{env}");
+        let channel = match self.channels.get(&topic) {
+            Some(&id) => id,
+            None => {
+                let schema_id = self.schema(&EnvSpec::schema_id(), "", &[])?;
+                self.add_channel(&topic, schema_id, "cbor", BTreeMap::new())?
+            }
+        };
+        self.append(channel, cbor, time_ns)
+    }
+
+    /// Bytes written to the file so far (chunks still open are not counted).
+    pub fn bytes_written(&self) -> u64 {
+        self.end.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     /// Closes the current chunk, so everything written so far survives a crash.
@@ -156,25 +217,72 @@ impl<W: Write + Seek> Recording<W> {
         };
         let schema = match schema_name {
             None => 0,
-            Some(name) => match self.schemas.get(name) {
-                Some(&id) => id,
-                None => {
-                    let id = self
-                        .writer
-                        .add_schema(name, "", &[])
-                        .map_err(|e| mcap_err(&self.path, e))?;
-                    self.schemas.insert(name.to_owned(), id);
-                    id
-                }
-            },
+            Some(name) => self.schema(name, "", &[])?,
         };
         let metadata = BTreeMap::from([(ZENOH_ENCODING.to_owned(), encoding.to_owned())]);
+        self.add_channel(topic, schema, message_encoding, metadata)
+    }
+
+    fn schema(&mut self, name: &str, encoding: &str, data: &[u8]) -> Result<u16, RecordError> {
+        if let Some(&id) = self.schemas.get(name) {
+            return Ok(id);
+        }
+        let id = self
+            .writer
+            .add_schema(name, encoding, data)
+            .map_err(|e| mcap_err(&self.path, e))?;
+        self.schemas.insert(name.to_owned(), id);
+        Ok(id)
+    }
+
+    fn add_channel(
+        &mut self,
+        topic: &str,
+        schema: u16,
+        message_encoding: &str,
+        metadata: BTreeMap<String, String>,
+    ) -> Result<u16, RecordError> {
         let id = self
             .writer
             .add_channel(schema, topic, message_encoding, &metadata)
             .map_err(|e| mcap_err(&self.path, e))?;
         self.channels.insert(topic.to_owned(), id);
         Ok(id)
+    }
+}
+
+/// A writer that knows how far its file reaches.
+struct Counted<W> {
+    inner: W,
+    pos: u64,
+    end: std::sync::Arc<std::sync::atomic::AtomicU64>,
+}
+
+impl<W> Counted<W> {
+    fn reach(&self) {
+        self.end
+            .fetch_max(self.pos, std::sync::atomic::Ordering::Relaxed);
+    }
+}
+
+impl<W: Write> Write for Counted<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.pos += n as u64;
+        self.reach();
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+impl<W: Seek> Seek for Counted<W> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.pos = self.inner.seek(to)?;
+        self.reach();
+        Ok(self.pos)
     }
 }
 

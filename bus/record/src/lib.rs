@@ -6,14 +6,22 @@
 //! * [`recorder`]: [`Recorder`], which subscribes and writes a file as messages arrive
 //!   (zstd chunks, closed at least every second so a crash loses at most the last one);
 //! * [`info`]: [`Info`], what a recording holds (also of a file cut short by a crash);
-//! * [`replay`]: a recording published again, at a rate or as fast as possible, losslessly.
+//! * [`replay`]: a recording published again, at a rate or as fast as possible, losslessly;
+//! * [`foxglove`]: [`foxglove::Views`], the JSON channels Foxglove and Lichtblick decode
+//!   (scenes of the environments, episode statistics, a log), derived while recording;
+//! * [`read`]: [`Experience`], the trajectories and whole episodes of a recording, for
+//!   learners offline (`skillbus cst segment run.mcap`).
 
 pub mod file;
+pub mod foxglove;
 pub mod info;
+pub mod read;
 pub mod recorder;
 pub mod replay;
 
 pub use file::{LIVELINESS_TOPIC, RecordError, Recording};
+pub use foxglove::ViewConfig;
 pub use info::{ChannelInfo, Info};
-pub use recorder::{RecordConfig, RecordStats, Recorder};
+pub use read::{Experience, experience};
+pub use recorder::{RecordConfig, RecordStats, Recorder, split_path};
 pub use replay::{ReplayConfig, ReplayStats, replay};

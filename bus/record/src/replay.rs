@@ -1,9 +1,10 @@
 //! [`replay`]: republishes a recording's messages on their keys, with their Zenoh encodings,
 //! in the recorded order and timing scaled by a rate, or as fast as possible; either way with
-//! congestion control `Block`, so nothing is dropped on the way (`--max` is lossless). Joins
-//! and leaves are not replayed (they belonged to the recorded processes).
+//! congestion control `Block`, so nothing is dropped on the way (`--max` is lossless). Only
+//! the bus's own channels are published: not joins and leaves (they belonged to the recorded
+//! processes), nor the derived Foxglove and spec channels.
 
-use std::path::Path;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use skillbus_bus::{Bus, BusError};
@@ -35,17 +36,26 @@ pub struct ReplayStats {
     pub skipped: u64,
 }
 
-/// Replays `path` on `bus` (keys under its namespace).
+/// Replays `paths` on `bus` (keys under its namespace), one after the other as one recording
+/// (the files of a split recording, in order).
 ///
 /// # Errors
-/// The file cannot be read, or a put fails.
-pub fn replay(bus: &Bus, path: &Path, config: &ReplayConfig) -> Result<ReplayStats, RecordError> {
-    let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-        path: name.clone(),
-        source,
-    })?;
-    check_magic(&name, &bytes)?;
+/// A file cannot be read, or a put fails.
+pub fn replay(
+    bus: &Bus,
+    paths: &[PathBuf],
+    config: &ReplayConfig,
+) -> Result<ReplayStats, RecordError> {
+    let mut files = Vec::with_capacity(paths.len());
+    for path in paths {
+        let name = path.display().to_string();
+        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+            path: name.clone(),
+            source,
+        })?;
+        check_magic(&name, &bytes)?;
+        files.push((name, bytes));
+    }
     let keys = bus.keys();
     let only: Vec<OwnedKeyExpr> = config
         .keys
@@ -62,51 +72,55 @@ pub fn replay(bus: &Bus, path: &Path, config: &ReplayConfig) -> Result<ReplaySta
         .collect::<Result<_, _>>()?;
     let mut stats = ReplayStats::default();
     for _ in 0..config.passes.max(1) {
-        let stream = mcap::MessageStream::new_with_options(
-            &bytes,
-            mcap::read::Options::IgnoreEndMagic.into(),
-        )
-        .map_err(|e| mcap_err(&name, e))?;
         let mut first: Option<u64> = None;
         let began = Instant::now();
-        for m in stream {
-            let Ok(m) = m else { break };
-            let t0 = *first.get_or_insert(m.log_time);
-            let offset = m.log_time.saturating_sub(t0) as f64 / 1e9;
-            let topic = m.channel.topic.as_str();
-            let wanted = topic != LIVELINESS_TOPIC
-                && config.start.is_none_or(|s| offset >= s)
-                && config.end.is_none_or(|e| offset <= e)
-                && (only.is_empty()
-                    || OwnedKeyExpr::autocanonize(topic.to_owned())
-                        .is_ok_and(|k| only.iter().any(|o| o.intersects(&k))));
-            if !wanted {
-                stats.skipped += 1;
-                continue;
-            }
-            if let Some(rate) = config.rate.filter(|r| *r > 0.0) {
-                let due = (offset - config.start.unwrap_or(0.0)).max(0.0) / rate;
-                let wait = due - began.elapsed().as_secs_f64();
-                if wait > 0.0 {
-                    std::thread::sleep(Duration::from_secs_f64(wait));
+        for (name, bytes) in &files {
+            let stream = mcap::MessageStream::new_with_options(
+                bytes,
+                mcap::read::Options::IgnoreEndMagic.into(),
+            )
+            .map_err(|e| mcap_err(name, e))?;
+            for m in stream {
+                let Ok(m) = m else { break };
+                let t0 = *first.get_or_insert(m.log_time);
+                let offset = m.log_time.saturating_sub(t0) as f64 / 1e9;
+                let topic = m.channel.topic.as_str();
+                // Only the bus's own messages: derived channels carry no Zenoh encoding.
+                let wanted = topic != LIVELINESS_TOPIC
+                    && m.channel.metadata.contains_key(ZENOH_ENCODING)
+                    && config.start.is_none_or(|s| offset >= s)
+                    && config.end.is_none_or(|e| offset <= e)
+                    && (only.is_empty()
+                        || OwnedKeyExpr::autocanonize(topic.to_owned())
+                            .is_ok_and(|k| only.iter().any(|o| o.intersects(&k))));
+                if !wanted {
+                    stats.skipped += 1;
+                    continue;
                 }
+                if let Some(rate) = config.rate.filter(|r| *r > 0.0) {
+                    let due = (offset - config.start.unwrap_or(0.0)).max(0.0) / rate;
+                    let wait = due - began.elapsed().as_secs_f64();
+                    if wait > 0.0 {
+                        std::thread::sleep(Duration::from_secs_f64(wait));
+                    }
+                }
+                let encoding = m
+                    .channel
+                    .metadata
+                    .get(ZENOH_ENCODING)
+                    .map_or(Encoding::default(), |e| Encoding::from(e.as_str()));
+                let key = keys.under(topic);
+                bus.session()
+                    .put(key.clone(), m.data.into_owned())
+                    .encoding(encoding)
+                    .congestion_control(CongestionControl::Block)
+                    .wait()
+                    .map_err(|e| BusError::Publish {
+                        key,
+                        reason: e.to_string(),
+                    })?;
+                stats.messages += 1;
             }
-            let encoding = m
-                .channel
-                .metadata
-                .get(ZENOH_ENCODING)
-                .map_or(Encoding::default(), |e| Encoding::from(e.as_str()));
-            let key = keys.under(topic);
-            bus.session()
-                .put(key.clone(), m.data.into_owned())
-                .encoding(encoding)
-                .congestion_control(CongestionControl::Block)
-                .wait()
-                .map_err(|e| BusError::Publish {
-                    key,
-                    reason: e.to_string(),
-                })?;
-            stats.messages += 1;
         }
     }
     Ok(stats)

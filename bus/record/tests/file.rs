@@ -40,7 +40,7 @@ fn a_recording_counts_its_channels_and_a_cut_file_keeps_its_closed_chunks() {
     assert_eq!(
         topics,
         [
-            ("_liveliness", 1, None),
+            ("_liveliness", 1, Some("skillbus.Liveliness")),
             ("metrics/x/episodes", 50, Some("skillbus.EpisodeStat/v1")),
             ("sim/a/transitions", 100, Some("skillbus.Transition/v1")),
         ]
