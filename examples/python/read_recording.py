@@ -1,10 +1,12 @@
-"""Reads a `skillbus record` file with the PyPI `mcap` package and decodes its messages.
+"""Reads a `skillbus record` file with the PyPI `mcap` package and decodes every message.
 
     python read_recording.py run.mcap [--topic sim/pinball/transitions]
 
-Prints one JSON line per channel: its topic, message encoding, skillbus schema and the number
-of messages, and the field names of its first decoded message (CBOR payloads with cbor2,
-liveliness joins and leaves as JSON).
+Prints one JSON line per channel: its topic, message encoding, schema, the number of
+messages, and the field names of its first message. Bus channels are CBOR (decoded with
+cbor2); the derived channels (`_liveliness`, `/scene/...`, `/metrics/...`, `/log`) are JSON;
+`_spec/{env}` is CBOR. A file cut short (its recorder killed) has no summary: it is then read
+as a stream up to its last whole chunk.
 """
 
 import argparse
@@ -12,7 +14,34 @@ import collections
 import json
 
 import cbor2
-from mcap.reader import make_reader
+from mcap.exceptions import McapError
+from mcap.reader import NonSeekingReader, make_reader
+
+
+def messages(f):
+    """Every (schema, channel, message), also of a file cut short."""
+    try:
+        reader = make_reader(f)
+        complete = reader.get_summary() is not None
+    except (McapError, EOFError, ValueError):
+        complete = False
+    if complete:
+        yield from reader.iter_messages()
+        return
+    f.seek(0)
+    try:
+        # In file order: sorting by time would hold every message back until the end.
+        yield from NonSeekingReader(f, validate_crcs=False).iter_messages(log_time_order=False)
+    except (McapError, EOFError, ValueError):
+        return
+
+
+def decode(channel, data):
+    if channel.message_encoding == "cbor":
+        return cbor2.loads(data)
+    if channel.message_encoding == "json":
+        return json.loads(data)
+    raise ValueError(f"{channel.topic}: unknown message encoding {channel.message_encoding!r}")
 
 
 def main() -> None:
@@ -24,17 +53,13 @@ def main() -> None:
     first = {}
     channels = {}
     with open(args.file, "rb") as f:
-        reader = make_reader(f)
-        for schema, channel, message in reader.iter_messages():
+        for schema, channel, message in messages(f):
             if args.topic and channel.topic != args.topic:
                 continue
+            value = decode(channel, message.data)
             counts[channel.topic] += 1
             channels[channel.topic] = (channel.message_encoding, schema.name if schema else None)
-            if channel.topic not in first:
-                if channel.message_encoding == "cbor":
-                    first[channel.topic] = cbor2.loads(message.data)
-                else:
-                    first[channel.topic] = json.loads(message.data)
+            first.setdefault(channel.topic, value)
     for topic in sorted(counts):
         value = first[topic]
         fields = sorted(value) if isinstance(value, dict) else []

@@ -18,12 +18,12 @@ fn params() -> SegmentParams {
     cst::params()
 }
 
-fn demos(env: &str) -> Vec<Trajectory> {
+pub(crate) fn demos(env: &str) -> Vec<Trajectory> {
     cst::demos(&cst::skills(42), 0, env)
 }
 
 /// The library file and the parameters file the processes read.
-fn write_inputs(dir: &Path) -> (String, String) {
+pub(crate) fn write_inputs(dir: &Path) -> (String, String) {
     let lib = dir.join("library.json");
     std::fs::write(&lib, serde_json::to_string(&cst::library()).unwrap()).unwrap();
     let params_file = dir.join("params.json");
@@ -35,7 +35,7 @@ fn spec() -> EnvSpec {
     cst::spec()
 }
 
-fn publish(bus: &Bus, t: &Trajectory) {
+pub(crate) fn publish(bus: &Bus, t: &Trajectory) {
     let key = bus.keys().trajectory(
         &Name::new("source", "test").unwrap(),
         &Name::new("id", t.id.as_str()).unwrap(),
