@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone of the repository alone: unit, property, golden,
-# tidy and cross-process system tests.
+# tidy, cross-process system tests and the dashboard in a real browser.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The Python examples' tests run the venv's interpreter (set up once, then reused).
@@ -9,4 +9,9 @@ if ! .venv/bin/python -c 'import zenoh, cbor2, mcap' 2>/dev/null; then
     .venv/bin/pip install --quiet --disable-pip-version-check -r examples/python/requirements.txt
 fi
 export SKILLBUS_PYTHON="$PWD/.venv/bin/python"
+# The dashboard's browser test drives Debian's Chromium (/usr/bin/chromium; .ci/run installs
+# it) with playwright-core from the npm registry.
+if [ ! -d tests/browser/node_modules/playwright-core ]; then
+    npm ci --prefix tests/browser --no-audit --no-fund --silent
+fi
 cargo test --workspace --locked "$@"

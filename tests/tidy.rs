@@ -45,7 +45,7 @@ fn all_files() -> Vec<PathBuf> {
 }
 
 /// The workspace's crates that do I/O on the bus: the transport, the services, the skill
-/// store, the recorder, and the CLI. Every other member is an algorithm crate (or the wire contract) and must
+/// store, the recorder, the live dashboard, and the CLI. Every other member is an algorithm crate (or the wire contract) and must
 /// not have zenoh or tokio anywhere in its dependency tree.
 const TRANSPORT_CRATES: &[&str] = &[
     "skillbus",
@@ -53,6 +53,7 @@ const TRANSPORT_CRATES: &[&str] = &[
     "skillbus-services",
     "skillbus-library",
     "skillbus-record",
+    "skillbus-dash",
     "skillbus-test-support",
 ];
 
@@ -65,6 +66,7 @@ const TRANSPORT_DIRS: &[&str] = &[
     "agents/services/",
     "agents/library/",
     "bus/record/",
+    "dashboards/live/",
 ];
 
 /// Whether `rel` (a path relative to the repo root) may touch the transport.

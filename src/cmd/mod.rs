@@ -7,6 +7,7 @@ mod bus_args;
 mod chaining_args;
 mod compare;
 mod cst;
+mod dash;
 mod demo;
 mod experiment;
 mod library;
@@ -74,6 +75,9 @@ pub enum Command {
     Demo(demo::DemoCommand),
     /// Render the learning curves of every experiment result in a folder (PNG and SVG).
     Report(report::ReportArgs),
+    /// The live dashboard of the namespace: a web page of its processes, learning curves,
+    /// worlds, skills and service answers.
+    Dash(dash::DashArgs),
     /// Record the bus into an MCAP file (one channel per key, payloads as they travelled).
     Record(record::RecordArgs),
     /// Publish a recording again: its timing scaled by --rate, or --max (as fast as possible,
@@ -101,6 +105,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),
+        Command::Dash(a) => dash::run(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Record(a) => record::record(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Replay(a) => record::replay_file(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Info(a) => record::info(a).map(|()| ExitCode::SUCCESS),

@@ -87,7 +87,8 @@ pub fn record(bus_args: &BusArgs, a: RecordArgs) -> Result<()> {
         },
     });
     let shutdown = crate::signal::shutdown_channel()?;
-    let (bus, _presence) = bus_args.open_as("record")?;
+    let (bus, presence) = bus_args.open_as("record")?;
+    presence.serves(format!("recording {}", a.output.display()));
     let recorder = Recorder::start(
         &bus,
         RecordConfig {

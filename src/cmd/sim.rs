@@ -168,7 +168,8 @@ where
     E: Env + Send + 'static,
 {
     let shutdown = crate::signal::shutdown_channel()?;
-    let (bus, _presence) = bus_args.open_as("sim")?;
+    let (bus, presence) = bus_args.open_as("sim")?;
+    presence.serves(format!("env {name}: {what}"));
     serve_until(&bus, name, env, what, &shutdown).context("serving the environment")?;
     bus.close()?;
     Ok(())

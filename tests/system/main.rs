@@ -5,6 +5,7 @@ mod abstraction;
 mod bad_messages;
 mod chaining;
 mod cst;
+mod dash;
 mod demo;
 mod learners;
 mod library;

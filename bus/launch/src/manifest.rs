@@ -289,9 +289,14 @@ mod tests {
     }
 
     #[test]
-    fn the_default_manifest_parses() {
+    fn the_example_manifests_parse() {
         let text = include_str!("../../../examples/default.toml");
         let m = Manifest::parse(text, "default", PathBuf::new()).unwrap();
+        // The demo runs until Ctrl-C: its learner stays finished, the page stays up.
+        assert!(m.processes.iter().all(|p| p.kind == Kind::Service));
+        assert!(m.processes.iter().any(|p| p.run[0] == "dash"));
+        let text = include_str!("../../../examples/flat.toml");
+        let m = Manifest::parse(text, "flat", PathBuf::new()).unwrap();
         assert!(m.processes.iter().any(|p| p.kind == Kind::Job));
     }
 

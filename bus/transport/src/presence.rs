@@ -2,6 +2,7 @@
 //! queryable beside it, listing of live processes, and a watcher of joins and leaves.
 
 use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, SystemTime, UNIX_EPOCH};
 
 use zenoh::Wait;
@@ -18,11 +19,23 @@ use crate::session::Bus;
 pub struct Presence {
     _token: zenoh::liveliness::LivelinessToken,
     _info: Queryable<ProcessInfo, ProcessInfo>,
+    info: Arc<Mutex<ProcessInfo>>,
     key: String,
     instance: String,
 }
 
 impl Presence {
+    /// Says what this process serves (an environment, a service, a page), for `skillbus ps`
+    /// and dashboards: each item once, in order.
+    pub fn serves(&self, what: impl Into<String>) {
+        let what = what.into();
+        if let Ok(mut info) = self.info.lock()
+            && !info.serves.contains(&what)
+        {
+            info.serves.push(what);
+        }
+    }
+
     /// The liveliness key of this process.
     pub fn key(&self) -> &str {
         &self.key
@@ -92,14 +105,23 @@ impl Bus {
             pid: std::process::id(),
             started_ms: now_ms(),
             version: env!("CARGO_PKG_VERSION").to_owned(),
+            serves: Vec::new(),
         };
+        let info = Arc::new(Mutex::new(info));
+        let answer = info.clone();
         let queryable = self.serve(
             key.clone(),
-            move |_req: crate::endpoints::Request<ProcessInfo>| Ok(info.clone()),
+            move |_req: crate::endpoints::Request<ProcessInfo>| {
+                answer
+                    .lock()
+                    .map(|i| i.clone())
+                    .map_err(|_| "process info poisoned".to_owned())
+            },
         )?;
         Ok(Presence {
             _token: token,
             _info: queryable,
+            info,
             key,
             instance: instance.to_string(),
         })

@@ -5,28 +5,38 @@ use serde_json::json;
 
 use crate::presence::{LiveProcess, now_ms};
 
-/// The table of `processes` (role, instance, host, pid, uptime, version), a line each.
+/// The table of `processes` (role, instance, host, pid, uptime, version, what it serves), a
+/// line each.
 pub fn table(processes: &[LiveProcess]) -> String {
     let mut out = format!(
-        "{:<10} {:<28} {:<20} {:>8} {:>10}  VERSION\n",
-        "ROLE", "INSTANCE", "HOST", "PID", "UPTIME"
+        "{:<10} {:<28} {:<20} {:>8} {:>10}  {:<8} SERVES\n",
+        "ROLE", "INSTANCE", "HOST", "PID", "UPTIME", "VERSION"
     );
     for p in processes {
-        out.push_str(&match &p.info {
-            Some(i) => format!(
-                "{:<10} {:<28} {:<20} {:>8} {:>10}  {}\n",
-                p.role,
-                p.instance,
-                i.host,
-                i.pid,
-                uptime(now_ms().saturating_sub(i.started_ms)),
-                i.version
-            ),
-            None => format!(
-                "{:<10} {:<28} {:<20} {:>8} {:>10}  -\n",
-                p.role, p.instance, "?", "?", "?"
-            ),
-        });
+        out.push_str(
+            match &p.info {
+                Some(i) => format!(
+                    "{:<10} {:<28} {:<20} {:>8} {:>10}  {:<8} {}",
+                    p.role,
+                    p.instance,
+                    i.host,
+                    i.pid,
+                    uptime(now_ms().saturating_sub(i.started_ms)),
+                    i.version,
+                    if i.serves.is_empty() {
+                        "-".to_owned()
+                    } else {
+                        i.serves.join(", ")
+                    }
+                ),
+                None => format!(
+                    "{:<10} {:<28} {:<20} {:>8} {:>10}  {:<8} -",
+                    p.role, p.instance, "?", "?", "?", "-"
+                ),
+            }
+            .trim_end(),
+        );
+        out.push('\n');
     }
     out
 }
@@ -41,6 +51,7 @@ pub fn json(p: &LiveProcess) -> serde_json::Value {
         "pid": info.map(|i| i.pid),
         "uptime_s": info.map(|i| now_ms().saturating_sub(i.started_ms) / 1000),
         "version": info.map(|i| i.version.clone()),
+        "serves": info.map(|i| i.serves.clone()),
     })
 }
 
@@ -73,7 +84,10 @@ mod tests {
             info: None,
         };
         let t = table(std::slice::from_ref(&p));
-        assert!(t.lines().nth(1).unwrap_or("").ends_with("?  -"), "{t}");
+        assert!(
+            t.lines().nth(1).unwrap_or("").ends_with("?  -        -"),
+            "{t}"
+        );
         assert!(json(&p)["pid"].is_null());
     }
 }

@@ -245,6 +245,15 @@ impl Keys {
     pub fn cst_segment(&self) -> String {
         self.key(format_args!("cst/segment"))
     }
+    /// `answers/{service}/{instance}`: every answer a service gives, published as it is
+    /// given, for dashboards and recordings (`service` is `abstraction` or `cst`).
+    pub fn answers(&self, service: &str, instance: &str) -> String {
+        self.key(format_args!("answers/{service}/{instance}"))
+    }
+    /// `answers/**`.
+    pub fn all_answers(&self) -> String {
+        self.key(format_args!("answers/**"))
+    }
     /// `metrics/{agent}/episodes`.
     pub fn episodes(&self, agent: &Name) -> String {
         self.key(format_args!("metrics/{agent}/episodes"))

@@ -63,7 +63,8 @@ pub fn run(bus: &BusArgs, cmd: LibraryCommand) -> Result<ExitCode> {
 
 fn serve(bus_args: &BusArgs, a: ServeArgs) -> Result<()> {
     let shutdown = crate::signal::shutdown_channel()?;
-    let (bus, _presence) = bus_args.open_as("library")?;
+    let (bus, presence) = bus_args.open_as("library")?;
+    presence.serves(format!("library {}", a.db.display()));
     let mut config = ServiceConfig::new(a.db.clone());
     config.fetch_specs = !a.no_fetch_specs;
     config.query_timeout = Duration::from_secs_f64(a.timeout);

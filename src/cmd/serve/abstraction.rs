@@ -37,6 +37,7 @@ pub fn run(bus_args: &BusArgs, a: ServeAbstractionArgs) -> Result<()> {
         bus_args.instance = Some(name.clone());
     }
     let (bus, presence) = bus_args.open_as("abstraction")?;
+    presence.serves("abstraction/select");
     let instance = presence.instance().to_owned();
     let mut config = ServiceConfig::new(instance);
     config.idle_timeout = seconds("session-timeout", a.session_timeout)?;

@@ -46,6 +46,10 @@ pub fn run(bus_args: &BusArgs, a: ServeCstArgs) -> Result<()> {
     }
     let (bus, presence) = bus_args.open_as("cst")?;
     let instance = presence.instance().to_owned();
+    presence.serves("cst/segment");
+    if a.stream {
+        presence.serves("trajectories/** → skills");
+    }
     let mut config = ServiceConfig::new(instance.clone());
     config.spec_timeout = spec_timeout;
     let service = CstService::start(&bus, config).context("starting the CST service")?;

@@ -90,6 +90,7 @@ impl SelectionService {
             config.spec_timeout,
         );
         let c = sessions.clone();
+        let (answers, b) = (bus.keys().answers("abstraction", &config.name), bus.clone());
         let worker = bus.serve_on_worker(
             bus.keys().abstraction_select(),
             "abstraction-select",
@@ -103,6 +104,9 @@ impl SelectionService {
                         reply.chosen_score().map_or("?", |s| s.name.as_str()),
                         reply.confidence
                     );
+                    if let Err(e) = b.put(&answers, reply) {
+                        tracing::warn!("cannot publish the answer on {answers}: {e}");
+                    }
                 }
                 let s = &handler.sessions;
                 c.opened.store(s.opened(), Ordering::Relaxed);

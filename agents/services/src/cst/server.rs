@@ -55,10 +55,19 @@ impl CstService {
     /// The queryable cannot be declared or the worker not started.
     pub fn start(bus: &Bus, config: ServiceConfig) -> Result<CstService, ServiceError> {
         let mut handler = Handler::new(config.name.clone(), bus.clone(), config.spec_timeout);
+        let (answers, b) = (bus.keys().answers("cst", &config.name), bus.clone());
         let worker = bus.serve_on_worker(
             bus.keys().cst_segment(),
             "cst-segment",
-            move |req: SegmentRequest| handler.handle(&req),
+            move |req: SegmentRequest| {
+                let result = handler.handle(&req);
+                if let Ok(reply) = &result
+                    && let Err(e) = b.put(&answers, reply)
+                {
+                    tracing::warn!("cannot publish the answer on {answers}: {e}");
+                }
+                result
+            },
         )?;
         Ok(CstService {
             worker,

@@ -13,4 +13,7 @@ pub struct ProcessInfo {
     pub started_ms: u64,
     /// skillbus version of the process.
     pub version: String,
+    /// What it serves (`env pinball`, `cst/segment`, `http://127.0.0.1:8080`), as it says.
+    #[serde(default)]
+    pub serves: Vec<String>,
 }
