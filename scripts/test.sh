@@ -9,8 +9,13 @@ if ! .venv/bin/python -c 'import zenoh, cbor2, mcap' 2>/dev/null; then
     .venv/bin/pip install --quiet --disable-pip-version-check -r examples/python/requirements.txt
 fi
 export SKILLBUS_PYTHON="$PWD/.venv/bin/python"
-# The dashboard's browser test drives Debian's Chromium (/usr/bin/chromium; .ci/run installs
-# it) with playwright-core from the npm registry.
+# The dashboard's browser test drives Debian's Chromium with playwright-core (npm registry).
+if [ ! -x /usr/bin/chromium ]; then
+    echo "installing Debian's chromium for the dashboard's browser test"
+    sudo_=""; [ "$(id -u)" -eq 0 ] || sudo_="sudo"
+    DEBIAN_FRONTEND=noninteractive $sudo_ apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo_ apt-get install -y -qq chromium >/dev/null
+fi
 if [ ! -d tests/browser/node_modules/playwright-core ]; then
     npm ci --prefix tests/browser --no-audit --no-fund --silent
 fi

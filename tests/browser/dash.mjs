@@ -40,6 +40,13 @@ try {
   await page.click("#skills li[data-skill] > span");
   await wait("#skills .detail canvas[data-heatmap=drawn]");
   seen.skills = await page.$$eval("#skills li[data-skill]", l => l.map(x => x.dataset.skill));
+  // The deepest skill's chain of parents, as the tree nests it.
+  await wait('#skills li[data-skill="demo-root"] li[data-skill="demo-child"] li[data-skill="demo-grandchild"]');
+  seen.tree = await page.$eval('#skills li[data-skill="demo-grandchild"]', li => {
+    const chain = [];
+    for (let e = li; e; e = e.parentElement.closest("li[data-skill]")) chain.unshift(e.dataset.skill);
+    return chain.join(">");
+  });
   await wait("#services li[data-service]");
   seen.services = await page.$$eval("#services li[data-service] div:nth-child(2)", l => l.map(x => x.textContent));
   await page.waitForFunction(() => Number(document.querySelector("#status").dataset.bad) > 0, null,

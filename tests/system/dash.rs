@@ -49,12 +49,23 @@ fn the_dashboard_shows_the_running_system_in_chromium() {
         ],
     );
 
-    // A skill of the table, a segmentation, and garbage where transitions go.
-    let skill = skillbus_library::synth::skill_at("demo-skill", 1, &[0.3, 0.7, 0.5, 0.5], 0.25);
-    let key = hub
-        .bus
-        .keys()
-        .skill(&skillbus_bus::Name::new("skill", "demo-skill").unwrap());
+    // A small tree of skills of the table, a segmentation, and garbage where transitions go.
+    let skills: Vec<(String, skillbus_bus::msg::SkillDef)> = [
+        ("demo-root", None, [0.85, 0.25]),
+        ("demo-child", Some("demo-root"), [0.6, 0.5]),
+        ("demo-grandchild", Some("demo-child"), [0.3, 0.7]),
+    ]
+    .into_iter()
+    .map(|(id, parent, at)| {
+        let mut def = skillbus_library::synth::skill_at(id, 1, &[at[0], at[1], 0.5, 0.5], 0.2);
+        def.parent = parent.map(str::to_owned);
+        let key = hub
+            .bus
+            .keys()
+            .skill(&skillbus_bus::Name::new("skill", id).unwrap());
+        (key, def)
+    })
+    .collect();
     let request = SegmentRequest {
         env: "synthetic".into(),
         library: ModelLibrary::Inline(cst::library()),
@@ -85,7 +96,9 @@ fn the_dashboard_shows_the_running_system_in_chromium() {
     // Announced (and garbled) again until the page has seen them: it may open after the first.
     let deadline = std::time::Instant::now() + Duration::from_secs(240);
     let status = loop {
-        hub.bus.put(&key, &skill).unwrap();
+        for (key, def) in &skills {
+            hub.bus.put(key, def).unwrap();
+        }
         hub.bus
             .put_raw(
                 &garbage,
@@ -130,11 +143,7 @@ fn the_dashboard_shows_the_running_system_in_chromium() {
         "{seen}"
     );
     assert!(
-        seen["skills"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .any(|s| s == "demo-skill"),
+        seen["tree"].as_str() == Some("demo-root>demo-child>demo-grandchild"),
         "{seen}"
     );
     assert!(
