@@ -16,6 +16,7 @@ mod playroom_args;
 mod ps;
 mod record;
 mod report;
+mod schema;
 mod serve;
 mod sim;
 mod skills;
@@ -85,6 +86,9 @@ pub enum Command {
     Replay(record::ReplayArgs),
     /// What an MCAP recording holds: duration, messages per channel and schema, compression.
     Info(record::InfoArgs),
+    /// The JSON Schema of each bus message (the shape of its CBOR payload), for clients in
+    /// other languages.
+    Schema(schema::SchemaArgs),
     /// Welch tests, window by window, between two conditions' per-episode CSVs (and paired
     /// t-tests when their runs share seeds).
     Compare(compare::CompareArgs),
@@ -109,6 +113,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Record(a) => record::record(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Replay(a) => record::replay_file(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Info(a) => record::info(a).map(|()| ExitCode::SUCCESS),
+        Command::Schema(a) => schema::run(a).map(|()| ExitCode::SUCCESS),
         Command::Compare(a) => compare::run(a).map(|()| ExitCode::SUCCESS),
         Command::Demo(c) => demo::run(c).map(|()| ExitCode::SUCCESS),
     }

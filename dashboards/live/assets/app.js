@@ -8,7 +8,9 @@ const model = { namespace: "", processes: new Map(), curves: {}, worlds: {}, ski
                 services: [], status: { messages: 0, bad: {}, decimated: 0 } };
 let selected = null;
 let frames = 0;
-let dirty = true;
+// The views to draw again at the next frame: only those whose data changed.
+const dirty = new Set(["processes", "learning", "world", "skills", "services", "status"]);
+const touch = (...views) => { for (const v of views) dirty.add(v); };
 
 const pkey = (role, instance) => role + "/" + instance;
 
@@ -22,24 +24,29 @@ function apply(ev) {
       model.skills = new Map(ev.skills.map(s => [s.id, s]));
       model.services = ev.services;
       model.status = ev.status;
+      touch("processes", "learning", "world", "skills", "services");
       break;
     case "process": {
       const k = pkey(ev.process.role, ev.process.instance);
       if (!model.processes.has(k)) ev.process.fresh = Date.now();
       model.processes.set(k, ev.process);
+      touch("processes");
       break;
     }
     case "left":
       model.processes.delete(pkey(ev.role, ev.instance));
+      touch("processes");
       break;
     case "episode": {
       const c = model.curves[ev.agent] || (model.curves[ev.agent] = []);
       if (!c.length || c[c.length - 1][0] < ev.point[0]) c.push(ev.point);
       else if (!c.some(p => p[0] === ev.point[0])) { c.push(ev.point); c.sort((a, b) => a[0] - b[0]); }
+      touch("learning");
       break;
     }
     case "world":
       model.worlds[ev.world.env] = ev.world;
+      touch("world", "skills");
       break;
     case "agent": {
       const w = model.worlds[ev.env];
@@ -48,20 +55,23 @@ function apply(ev) {
       w.trail.push([ev.agent.x, ev.agent.y]);
       if (w.trail.length > 300) w.trail.shift();
       w.agent = ev.agent;
+      touch("world");
       break;
     }
     case "skill":
       model.skills.set(ev.skill.id, ev.skill);
+      touch("skills");
       break;
     case "service":
       model.services.push(ev.entry);
       if (model.services.length > 50) model.services.shift();
+      touch("services");
       break;
     case "status":
       model.status = ev.status;
       break;
   }
-  dirty = true;
+  touch("status");
 }
 
 function uptime(ms) {
@@ -225,11 +235,21 @@ function renderWorld() {
   sec.dataset.frames = String(frames);
 }
 
+let treeShape = "";
 function renderSkills() {
   const sec = document.getElementById("skills");
   const tree = sec.querySelector(".tree");
   const skills = [...model.skills.values()];
   sec.dataset.count = String(skills.length);
+  if (!selected && skills.length) selected = skills[0].id;
+  // The tree is rebuilt only when its skills, versions, links or the selection change, so it
+  // stays still under a reader's pointer while the rest of the page streams.
+  const shape = selected + "|" + skills.map(s => s.id + ":" + s.version + ":" + s.parent).sort().join(",");
+  if (shape !== treeShape) { treeShape = shape; buildTree(tree, skills); }
+  renderDetail(sec);
+}
+
+function buildTree(tree, skills) {
   const kids = new Map();
   for (const s of skills) {
     const p = s.parent && model.skills.has(s.parent) ? s.parent : "";
@@ -240,7 +260,6 @@ function renderSkills() {
     const label = el("span", { "data-id": s.id }, s.id,
       el("small", { class: "meta" }, s.env + " · " + s.abstraction + " · v" + s.version));
     if (s.id === selected) label.className = "selected";
-    label.onclick = () => { selected = s.id; dirty = true; };
     const li = el("li", { "data-skill": s.id }, label);
     const sub = build(s.id);
     if (sub.length) li.append(el("ul", {}, ...sub));
@@ -248,7 +267,9 @@ function renderSkills() {
   });
   const items = build("");
   tree.replaceChildren(...(items.length ? items : [el("li", { class: "empty" }, "no skill yet")]));
-  if (!selected && skills.length) selected = skills[0].id;
+}
+
+function renderDetail(sec) {
   const s = model.skills.get(selected);
   const canvas = sec.querySelector(".detail canvas"), ctx = canvas.getContext("2d");
   ctx.clearRect(0, 0, canvas.width, canvas.height);
@@ -300,17 +321,21 @@ function renderStatus(live) {
 }
 
 let live = false;
+const views = { processes: renderProcesses, learning: renderLearning, world: renderWorld,
+                skills: renderSkills, services: renderServices, status: () => renderStatus(live) };
 function frame() {
-  if (dirty) {
-    dirty = false;
-    renderProcesses(); renderLearning(); renderWorld(); renderSkills(); renderServices(); renderStatus(live);
-  }
+  for (const v of [...dirty]) { dirty.delete(v); views[v](); }
   requestAnimationFrame(frame);
 }
-setInterval(() => { dirty = true; }, 1000);
+// Uptimes move on by themselves.
+setInterval(() => touch("processes"), 1000);
+document.querySelector("#skills .tree").addEventListener("click", e => {
+  const id = e.target.closest("span[data-id]")?.dataset.id;
+  if (id) { selected = id; touch("skills"); }
+});
 
 const source = new EventSource("/events");
-source.onopen = () => { live = true; dirty = true; };
-source.onerror = () => { live = false; dirty = true; };
+source.onopen = () => { live = true; touch("status"); };
+source.onerror = () => { live = false; touch("status"); };
 source.onmessage = m => { try { apply(JSON.parse(m.data)); } catch (e) { console.error(e); } };
 requestAnimationFrame(frame);

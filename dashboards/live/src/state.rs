@@ -340,7 +340,7 @@ impl DashState {
     pub fn skill(&mut self, def: SkillDef) -> Option<Event> {
         self.status.messages += 1;
         if let Some(old) = self.skills.get(&def.id)
-            && old.version > def.version
+            && old.version >= def.version
         {
             return None;
         }

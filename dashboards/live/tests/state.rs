@@ -84,9 +84,10 @@ fn long_curves_are_halved_and_caps_hold() {
         s.skill(skillbus_library::synth::skill(&format!("s{i}"), 1));
     }
     assert_eq!(s.snapshot().skills.len(), 3);
-    // A newer version replaces, an older one does not.
+    // A newer version replaces; an older one or the same again changes nothing.
     assert!(s.skill(skillbus_library::synth::skill("s0", 3)).is_some());
     assert!(s.skill(skillbus_library::synth::skill("s0", 2)).is_none());
+    assert!(s.skill(skillbus_library::synth::skill("s0", 3)).is_none());
     s.bad("sim/x/transitions");
     s.bad("sim/x/transitions");
     assert_eq!(s.status().bad["sim/x/transitions"], 2);

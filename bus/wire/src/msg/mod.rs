@@ -56,6 +56,17 @@ macro_rules! message {
             const SCHEMA: &'static str = $name;
             const VERSION: u32 = $ver;
         })*
+
+        /// The JSON Schema of every bus message, by schema id (`skillbus.<Type>/v<N>`): the
+        /// shape of its CBOR payload, for clients in other languages (`skillbus schema`).
+        pub fn json_schemas() -> Vec<(String, schemars::Schema)> {
+            vec![$((
+                format!("{}/v{}", $name, $ver),
+                schemars::generate::SchemaSettings::draft2020_12()
+                    .into_generator()
+                    .into_root_schema_for::<$ty>(),
+            )),*]
+        }
     };
 }
 

@@ -1,9 +1,10 @@
 //! What a live process says about itself (answered on its presence key).
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A process's self-description, served beside its liveliness token.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ProcessInfo {
     pub role: String,
     pub instance: String,

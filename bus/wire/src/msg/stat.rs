@@ -1,9 +1,10 @@
 //! Per-episode learning statistics published by agents.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// One finished episode of one run of an agent.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct EpisodeStat {
     pub agent: String,
     pub run: u32,
