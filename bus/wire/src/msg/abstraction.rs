@@ -2,14 +2,13 @@
 //! trajectories in, whole or streamed in chunks under a session id; the ranking of the library
 //! (BIC and posterior per abstraction), the choice and its initial value function out.
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::env::Trajectory;
 use super::skill::{Abstraction, FourierSpec};
 
 /// Where the abstraction library of a selection comes from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum LibrarySource {
     /// The abstractions themselves, in the order the reply ranks them.
     Inline(Vec<Abstraction>),
@@ -24,7 +23,9 @@ pub enum LibrarySource {
 /// each trajectory, and counting all m of them (`Samples`) lets the 360-parameter null
 /// abstraction win on random-policy Playroom trajectories (docs/results/
 /// abstraction-accuracy-absnull). All three are equal when every ρ = 1.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum SampleCount {
     /// The seed's literal reading: n = m, every sample, and β = m/e (a heteroscedastic
@@ -75,7 +76,7 @@ impl std::str::FromStr for SampleCount {
 
 /// Selector parameters. [`Default`] gives the seed's values (§4.2.2–4.3): ρ = 0.95,
 /// η = 10⁻⁴, γ = 1, a 2nd-order selection basis, a uniform prior; and Kish's sample size.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SelectionParams {
     /// ρ of every sample, in (0, 1].
     pub rho: f64,
@@ -112,7 +113,7 @@ impl Default for SelectionParams {
 }
 
 /// What a selection is over: the library, the shape of the environment, the parameters.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SelectionSetup {
     pub library: LibrarySource,
     /// Variables of a full state. `None`: from the env's spec, or else the first trajectory.
@@ -131,7 +132,7 @@ pub struct SelectionSetup {
 /// setup; later ones carry only trajectories (a setup there must equal the session's);
 /// `finish` closes it after answering. A session idle for longer than the service's timeout
 /// is dropped.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SelectionRequest {
     pub session: Option<String>,
     pub setup: Option<SelectionSetup>,
@@ -141,7 +142,7 @@ pub struct SelectionRequest {
 }
 
 /// One abstraction's fit (seed Fig. 4.2 lines 15–21) on the data of a reply.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FitScore {
     /// BIC = ll − ½ |Φ| ln m (eq. 4.1).
     pub bic: f64,
@@ -166,7 +167,7 @@ pub struct FitScore {
 }
 
 /// One abstraction's line of a ranking.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct AbstractionScore {
     pub name: String,
     /// Basis functions of its selection basis.
@@ -179,7 +180,7 @@ pub struct AbstractionScore {
 }
 
 /// The chosen abstraction's fitted value function V(s) = w·φ(σ(s)) over its selection basis.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct InitialWeights {
     pub abstraction: String,
     pub fourier: FourierSpec,
@@ -190,7 +191,7 @@ pub struct InitialWeights {
 
 /// The answer to a [`SelectionRequest`]: every abstraction in library order, the choice, its
 /// confidence and initial weights, and how much data they rest on.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SelectionReply {
     /// Instance name of the service that answered (and holds the session).
     pub service: String,
@@ -361,7 +362,7 @@ mod tests {
     #[test]
     fn params_without_a_sample_count_still_parse() {
         // SelectionParams as it was before `sample_count`.
-        #[derive(Serialize, JsonSchema)]
+        #[derive(Serialize, schemars::JsonSchema)]
         struct OldParams {
             rho: f64,
             eta: f64,

@@ -2,14 +2,13 @@
 //! the segmenter/merge parameters in; the segments of each trajectory and the merged skill tree
 //! (one `SkillDef` per node, linked by `parent`) out.
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::env::Trajectory;
 use super::skill::{Abstraction, FourierKind, FourierSpec, SkillTree};
 
 /// Where the models of a segmentation (the abstraction library, seed §5.2.1) come from.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum ModelLibrary {
     /// The abstractions themselves.
     Inline(Vec<Abstraction>),
@@ -19,7 +18,9 @@ pub enum ModelLibrary {
 
 /// How the seed's footnote 2 parameters (expected noise variance σ_v², sharpness β_v) become
 /// the prior σ² ~ InvGamma(v/2, u/2) of the segment model (docs/decisions/cst-noise-prior.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum NoisePriorReading {
     /// Mode σ_v², shape v = β_v/σ_v², u = (v + 2)σ_v²: proper for every β_v > 0, flatter as
@@ -50,7 +51,7 @@ impl std::str::FromStr for NoisePriorReading {
 /// δ = 100 (the seed's δ = 10⁻⁴ read as the prior precision, DESIGN §5), alignment Gaussians of
 /// variance 0.5², γ = 1, the noise prior in its default (mode) reading. A field left out when
 /// decoding (a JSON parameters file, say) takes its default.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default)]
 pub struct SegmentParams {
     /// Order of the segmentation basis (its kind is `merge`'s, or the abstraction's).
@@ -87,7 +88,7 @@ pub struct SegmentParams {
 }
 
 /// Which abstractions a motor modality's segments may use.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Modality {
     pub mode: String,
     /// An abstraction-name prefix, e.g. `torso-` for the wheels.
@@ -121,7 +122,7 @@ impl Default for SegmentParams {
 
 /// A segmentation query on `cst/segment`: segment every trajectory (in order, each biased
 /// towards the changepoints of the earlier ones) and merge the chains into one skill tree.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SegmentRequest {
     /// Environment the skills are for (their `env`); an `Env` library must name the same one.
     pub env: String,
@@ -134,7 +135,7 @@ pub struct SegmentRequest {
 }
 
 /// One segment of a trajectory: steps `start..end`, its model, the skill it became.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SegmentInfo {
     pub start: u64,
     pub end: u64,
@@ -145,14 +146,14 @@ pub struct SegmentInfo {
 }
 
 /// The segmentation of one trajectory, first segment first.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TrajectorySegments {
     pub trajectory: String,
     pub segments: Vec<SegmentInfo>,
 }
 
 /// The answer to a [`SegmentRequest`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SegmentReply {
     /// The service that answered.
     pub service: String,

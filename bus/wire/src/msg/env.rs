@@ -1,6 +1,5 @@
 //! Environment messages: the spec an environment declares, and what reset and step exchange.
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::skill::Abstraction;
@@ -9,7 +8,7 @@ use super::skill::Abstraction;
 ///
 /// Values may leave the bounds (Pinball's velocities do after collisions); consumers that scale
 /// to `[0, 1]` clamp (see `skillbus-learn`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct VarSpec {
     pub name: String,
     pub low: f64,
@@ -17,7 +16,7 @@ pub struct VarSpec {
 }
 
 /// The actions an environment accepts.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum ActionSpace {
     /// `n` discrete actions, indexed `0..names.len()`.
     Discrete { names: Vec<String> },
@@ -63,14 +62,14 @@ impl ActionSpace {
 }
 
 /// A closed polygon in the unit square (drawing only).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Polygon {
     pub points: Vec<[f64; 2]>,
 }
 
 /// 2-D geometry of an environment, for dashboards and recordings to draw, and for controllers
 /// that localise features (the Red Room's).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Geometry {
     pub polygons: Vec<Polygon>,
     /// Named circles (`ball`, `target`, …): name, centre, radius.
@@ -88,7 +87,7 @@ pub struct Geometry {
 ///
 /// `kind` is what skills bind to: a skill learned on one room's `button` applies to every
 /// feature of kind `button` in another room (seed §6.1.2.2).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Feature {
     /// Unique within the room, e.g. `button` or `button-2`.
     pub name: String,
@@ -100,7 +99,7 @@ pub struct Feature {
 }
 
 /// What an environment declares about itself.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EnvSpec {
     /// Environment kind, e.g. `pinball`.
     pub kind: String,
@@ -119,13 +118,13 @@ pub struct EnvSpec {
 }
 
 /// Start a new episode; `seed` makes the start state reproducible.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Reset {
     pub seed: Option<u64>,
 }
 
 /// The state an episode starts in.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Observation {
     /// Episode counter of the environment (starts at 0, +1 per reset).
     pub episode: u64,
@@ -133,7 +132,7 @@ pub struct Observation {
 }
 
 /// A discrete action index or a continuous action vector.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum Action {
     Discrete(u32),
     Continuous(Vec<f64>),
@@ -143,7 +142,7 @@ pub enum Action {
 ///
 /// The server refuses a request whose `episode`/`t` do not match its own, so two clients that
 /// share one simulator by mistake get an error instead of interleaved episodes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct StepRequest {
     pub episode: u64,
     pub t: u64,
@@ -151,7 +150,7 @@ pub struct StepRequest {
 }
 
 /// One step of experience: `state --action--> next_state` with its reward.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Transition {
     pub episode: u64,
     /// Step index within the episode; the first step is `t = 0`.
@@ -189,7 +188,7 @@ impl Transition {
 }
 
 /// A whole episode, column-wise: `states` has one more entry than `actions` and `rewards`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Trajectory {
     pub id: String,
     /// Who produced it (a demonstrator, an agent, a controller).

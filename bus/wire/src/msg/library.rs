@@ -1,14 +1,13 @@
 //! Skill library messages: stored skill versions, pages of them, applicability answers,
 //! write acknowledgements, registered environments, the replication log and store statistics.
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::env::EnvSpec;
 use super::skill::SkillDef;
 
 /// One stored version of a skill, as the library returns it.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SkillRecord {
     /// The definition, with the version it is stored under.
     pub skill: SkillDef,
@@ -21,7 +20,7 @@ pub struct SkillRecord {
 }
 
 /// A page of skills (a listing, a skill's versions, or a tree).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SkillPage {
     pub skills: Vec<SkillRecord>,
     /// How many skills match the query in all (over every page).
@@ -32,14 +31,14 @@ pub struct SkillPage {
 
 /// A skill whose initiation set contains the queried state, with its classifier's decision
 /// value (`+∞` for a classifier that accepts everywhere).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ApplicableSkill {
     pub record: SkillRecord,
     pub score: f64,
 }
 
 /// The skills applicable at a state, best (highest score) first.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ApplicableList {
     pub env: String,
     pub state: Vec<f64>,
@@ -52,7 +51,7 @@ pub struct ApplicableList {
 
 /// The answer to an acknowledged write (`library/put`, `library/retire/{id}`): sent only after
 /// the store committed it durably.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PutAck {
     pub id: String,
     /// The stored version (for a retirement: the latest version it covers).
@@ -64,7 +63,7 @@ pub struct PutAck {
 }
 
 /// An environment the library knows, with the spec skills of it are validated against.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EnvEntry {
     pub name: String,
     pub spec: EnvSpec,
@@ -72,13 +71,13 @@ pub struct EnvEntry {
 }
 
 /// Every environment a store knows.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EnvList {
     pub envs: Vec<EnvEntry>,
 }
 
 /// One entry of a store's replication log, in the store's own commit order.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum LogEntry {
     /// A version was stored.
     Version { seq: u64, record: Box<SkillRecord> },
@@ -101,7 +100,7 @@ impl LogEntry {
 }
 
 /// A page of a store's log after a given position (`library/log/{store}?after=N`).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LogPage {
     pub store: String,
     pub entries: Vec<LogEntry>,
@@ -112,7 +111,7 @@ pub struct LogPage {
 }
 
 /// What one store holds and has refused (`library/stats`; every store answers).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LibraryStats {
     pub store: String,
     /// Skills (ids), of which `retired` are retired.

@@ -1,10 +1,9 @@
 //! What a live process says about itself (answered on its presence key).
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// A process's self-description, served beside its liveliness token.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ProcessInfo {
     pub role: String,
     pub instance: String,

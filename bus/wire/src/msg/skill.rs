@@ -1,10 +1,9 @@
 //! Skills as data: abstractions, value-function policies, initiation classifiers, skill definitions.
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Which Fourier basis (seed §2.1.1 and §4.2.2).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum FourierKind {
     /// All coefficient vectors c ∈ {0..n}^m: (n+1)^m terms.
     Full,
@@ -13,7 +12,7 @@ pub enum FourierKind {
 }
 
 /// A Fourier basis over an abstraction's features.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct FourierSpec {
     pub order: u32,
     pub kind: FourierKind,
@@ -37,7 +36,7 @@ impl FourierSpec {
 /// task features, seed §4.2). The change is additive: every payload written before it decodes
 /// unchanged, so the schema versions stay at 1; a decoder built before it refuses a payload that
 /// uses `Gated` with a decode error (logged and counted, never a crash).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum StateFeature {
     /// State variable `i`, with its declared bounds.
     Var(u32),
@@ -119,7 +118,7 @@ impl std::fmt::Display for StateFeature {
 
 /// An abstraction (seed ch. 4): σ as features of the full state, τ as an action subset, and the
 /// Fourier basis a value function over it uses.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Abstraction {
     pub name: String,
     pub features: Vec<StateFeature>,
@@ -132,7 +131,7 @@ pub struct Abstraction {
 
 /// A linear action-value function: one weight vector per action over a Fourier basis of an
 /// abstraction. Acting greedily with respect to it is the skill's policy.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LinearPolicy {
     pub fourier: FourierSpec,
     /// `weights[a]` has one entry per basis function.
@@ -140,7 +139,7 @@ pub struct LinearPolicy {
 }
 
 /// Kind of initiation-set classifier.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum ClassifierKind {
     /// True everywhere (before any data).
     Always,
@@ -158,7 +157,7 @@ pub enum ClassifierKind {
 /// lexicographically with the last variable fastest; the all-zero exponent is the constant), and
 /// the classifier accepts a state when `weights · φ(x) ≥ 0` and, with `max_distance`, the raw
 /// state lies within that Euclidean distance of one of `positives`. `Always` accepts every state.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Classifier {
     pub kind: ClassifierKind,
     /// Degree of the full tensor polynomial features.
@@ -199,7 +198,7 @@ impl Classifier {
 }
 
 /// Where a skill ends: the target event it was built to reach.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub enum Termination {
     /// The task's end-of-episode event.
     Goal,
@@ -210,7 +209,7 @@ pub enum Termination {
 }
 
 /// Who made a skill and from what.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Provenance {
     pub agent: String,
     pub trajectories: Vec<String>,
@@ -218,7 +217,7 @@ pub struct Provenance {
 }
 
 /// A skill: abstraction, policy, initiation set, termination, place in the tree, provenance.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SkillDef {
     pub id: String,
     pub name: String,
@@ -241,13 +240,13 @@ pub struct SkillDef {
 
 /// A linear spline through points of a skill's abstraction (one value per abstraction
 /// feature), replayed from the first knot to the last.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SplinePolicy {
     pub knots: Vec<Vec<f64>>,
 }
 
 /// A skill tree: skills linked by their `parent` ids.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SkillTree {
     pub env: String,
     pub skills: Vec<SkillDef>,

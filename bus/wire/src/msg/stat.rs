@@ -1,10 +1,9 @@
 //! Per-episode learning statistics published by agents.
 
-use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// One finished episode of one run of an agent.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct EpisodeStat {
     pub agent: String,
     pub run: u32,
