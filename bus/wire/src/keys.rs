@@ -24,7 +24,7 @@ pub enum KeyError {
 /// Namespaces, environments, skills, roles and instances are all `Name`s; the kind shows in the
 /// error message.
 #[derive(
-    Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, JsonSchema,
+    Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize, schemars::JsonSchema,
 )]
 #[serde(try_from = "String", into = "String")]
 pub struct Name(String);
