@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh clone of the repository alone: unit, property, golden,
-# tidy, cross-process system tests and the dashboard in a real browser.
+# tidy, cross-process system tests, the dashboard in a real browser, and the Python package.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The Python examples' tests run the venv's interpreter (set up once, then reused).
-if ! .venv/bin/python -c 'import zenoh, cbor2, mcap' 2>/dev/null; then
+if ! .venv/bin/python -c 'import zenoh, cbor2, mcap, gymnasium, pytest, skillbus' 2>/dev/null; then
     python3 -m venv .venv
     .venv/bin/pip install --quiet --disable-pip-version-check -r examples/python/requirements.txt
 fi
@@ -20,3 +20,5 @@ if [ ! -d tests/browser/node_modules/playwright-core ]; then
     npm ci --prefix tests/browser --no-audit --no-fund --silent
 fi
 cargo test --workspace --locked "$@"
+# The Python package's tests, against the binary just built.
+SKILLBUS_BIN="${CARGO_TARGET_DIR:-$PWD/target}/debug/skillbus" .venv/bin/python -m pytest -q python/tests
