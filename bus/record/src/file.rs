@@ -44,8 +44,30 @@ pub enum RecordError {
     Bus(#[from] skillbus_bus::BusError),
 }
 
+/// The bytes of the recording at `path` and its name for errors; anything that is not MCAP is
+/// refused.
+pub(crate) fn load(path: &std::path::Path) -> Result<(String, Vec<u8>), RecordError> {
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
+        path: name.clone(),
+        source,
+    })?;
+    check_magic(&name, &bytes)?;
+    Ok((name, bytes))
+}
+
+/// The messages of a recording in file order, also of a file cut short (they end at its last
+/// whole chunk: iterate until the first error).
+pub(crate) fn messages<'a>(
+    name: &str,
+    bytes: &'a [u8],
+) -> Result<mcap::MessageStream<'a>, RecordError> {
+    mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
+        .map_err(|e| mcap_err(name, e))
+}
+
 /// Refuses `bytes` that are not an MCAP file (a recording cut short still starts right).
-pub(crate) fn check_magic(path: &str, bytes: &[u8]) -> Result<(), RecordError> {
+fn check_magic(path: &str, bytes: &[u8]) -> Result<(), RecordError> {
     if bytes.starts_with(mcap::MAGIC) {
         Ok(())
     } else {

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::file::{RecordError, check_magic, mcap_err};
+use crate::file::{RecordError, load, messages};
 
 /// One channel of a recording.
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
@@ -43,12 +43,7 @@ impl Info {
     /// # Errors
     /// The file cannot be read or is not MCAP.
     pub fn read(path: &Path) -> Result<Info, RecordError> {
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-            path: name.clone(),
-            source,
-        })?;
-        check_magic(&name, &bytes)?;
+        let (name, bytes) = load(path)?;
         let summary = mcap::Summary::read(&bytes).ok().flatten();
         match summary {
             Some(s) if s.stats.is_some() => Ok(from_summary(&name, bytes.len() as u64, &s)),
@@ -148,9 +143,7 @@ fn from_summary(path: &str, size: u64, s: &mcap::Summary) -> Info {
 
 /// Reads every message up to the first record that does not parse (a chunk cut short).
 fn scan(path: &str, bytes: &[u8]) -> Result<Info, RecordError> {
-    let stream =
-        mcap::MessageStream::new_with_options(bytes, mcap::read::Options::IgnoreEndMagic.into())
-            .map_err(|e| mcap_err(path, e))?;
+    let stream = messages(path, bytes)?;
     let mut counts: BTreeMap<String, ChannelInfo> = BTreeMap::new();
     let (mut messages, mut start, mut end) = (0u64, u64::MAX, 0u64);
     for m in stream {

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use skillbus_bus::codec;
 use skillbus_bus::msg::{EnvSpec, Trajectory, Transition};
 
-use crate::file::{RecordError, SPEC_TOPIC, check_magic, mcap_err};
+use crate::file::{RecordError, SPEC_TOPIC, load, messages};
 
 /// A recording's experience, in the order it was recorded.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -46,18 +46,8 @@ pub fn experience(paths: &[PathBuf]) -> Result<Experience, RecordError> {
     let mut seen: HashSet<(String, String)> = HashSet::new();
     let mut open: HashMap<String, Open> = HashMap::new();
     for path in paths {
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-            path: name.clone(),
-            source,
-        })?;
-        check_magic(&name, &bytes)?;
-        let stream = mcap::MessageStream::new_with_options(
-            &bytes,
-            mcap::read::Options::IgnoreEndMagic.into(),
-        )
-        .map_err(|e| mcap_err(&name, e))?;
-        for m in stream {
+        let (name, bytes) = load(path)?;
+        for m in messages(&name, &bytes)? {
             let Ok(m) = m else { break };
             let topic = m.channel.topic.as_str();
             let schema = m.channel.schema.as_ref().map(|s| s.name.as_str());

@@ -13,7 +13,7 @@ use zenoh::bytes::Encoding;
 use zenoh::key_expr::OwnedKeyExpr;
 use zenoh::qos::CongestionControl;
 
-use crate::file::{LIVELINESS_TOPIC, RecordError, ZENOH_ENCODING, check_magic, mcap_err};
+use crate::file::{LIVELINESS_TOPIC, RecordError, ZENOH_ENCODING, load, messages};
 
 /// How to replay.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,16 +46,10 @@ pub fn replay(
     paths: &[PathBuf],
     config: &ReplayConfig,
 ) -> Result<ReplayStats, RecordError> {
-    let mut files = Vec::with_capacity(paths.len());
-    for path in paths {
-        let name = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|source| RecordError::Io {
-            path: name.clone(),
-            source,
-        })?;
-        check_magic(&name, &bytes)?;
-        files.push((name, bytes));
-    }
+    let files = paths
+        .iter()
+        .map(|p| load(p))
+        .collect::<Result<Vec<_>, _>>()?;
     let keys = bus.keys();
     let only: Vec<OwnedKeyExpr> = config
         .keys
@@ -75,12 +69,7 @@ pub fn replay(
         let mut first: Option<u64> = None;
         let began = Instant::now();
         for (name, bytes) in &files {
-            let stream = mcap::MessageStream::new_with_options(
-                bytes,
-                mcap::read::Options::IgnoreEndMagic.into(),
-            )
-            .map_err(|e| mcap_err(name, e))?;
-            for m in stream {
+            for m in messages(name, bytes)? {
                 let Ok(m) = m else { break };
                 let t0 = *first.get_or_insert(m.log_time);
                 let offset = m.log_time.saturating_sub(t0) as f64 / 1e9;
