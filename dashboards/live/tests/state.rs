@@ -114,3 +114,65 @@ fn a_skill_before_its_spec_is_drawn_when_the_spec_comes() {
     assert_eq!(h.cells[8 * h.n + 8], 1);
     assert_eq!(h.cells[h.n * h.n - 1], 0);
 }
+
+#[test]
+fn a_selection_answer_is_ranked_by_posterior_and_old_answers_leave() {
+    use skillbus_bus::msg::{
+        AbstractionScore, FourierKind, FourierSpec, InitialWeights, SelectionReply,
+    };
+    let mut s = DashState::new(
+        "t",
+        Limits {
+            services: 2,
+            ..Limits::default()
+        },
+    );
+    let score = |name: &str, posterior: f64| AbstractionScore {
+        name: name.into(),
+        features: 9,
+        fit: Err("not fitted in this test".into()),
+        log_posterior: posterior.ln(),
+        posterior,
+    };
+    let reply = SelectionReply {
+        service: "sel".into(),
+        session: None,
+        open: false,
+        scores: vec![
+            score("hand-ball", 0.1),
+            score("eye-ball", 0.85),
+            score("none", 0.05),
+        ],
+        chosen: 1,
+        confidence: 0.85,
+        initial: InitialWeights {
+            abstraction: "eye-ball".into(),
+            fourier: FourierSpec {
+                order: 2,
+                kind: FourierKind::Full,
+            },
+            inputs: 2,
+            weights: vec![0.0; 9],
+        },
+        trajectories: 8,
+        samples: 800,
+    };
+    let Event::Service { entry } = s.selection("sel", &reply, 1) else {
+        panic!("not a service event")
+    };
+    assert_eq!(
+        entry.summary,
+        "chose eye-ball (posterior 0.850) after 8 trajectories"
+    );
+    let names: Vec<&str> = entry.detail["ranking"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["eye-ball", "hand-ball", "none"]);
+    s.selection("sel", &reply, 2);
+    s.selection("sel", &reply, 3);
+    let times: Vec<u64> = s.snapshot().services.iter().map(|e| e.time_ms).collect();
+    assert_eq!(times, [2, 3]);
+}
