@@ -6,7 +6,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, RwLock};
 
 use skillbus_bus::msg::Classifier;
-use skillbus_learn::classifier::{accepts, score};
+use skillbus_learn::classifier::Scorer;
 
 /// What the index keeps of an active skill's latest version.
 #[derive(Debug, Clone, PartialEq)]
@@ -108,34 +108,30 @@ impl Index {
         tag: Option<&str>,
         limit: usize,
     ) -> Hits {
-        // Snapshot the candidates so evaluation runs without holding the lock.
-        let candidates: Vec<(String, Arc<IndexEntry>)> = self.read(|i| {
-            i.envs
-                .get(env)
-                .map(|m| {
-                    m.iter()
-                        .filter(|(_, e)| abstraction.is_none_or(|a| e.abstraction == a))
-                        .filter(|(_, e)| tag.is_none_or(|t| e.tags.iter().any(|x| x == t)))
-                        .map(|(id, e)| (id.clone(), e.clone()))
-                        .collect()
-                })
-                .unwrap_or_default()
-        });
-        let mut out = Hits {
-            candidates: candidates.len() as u64,
-            ..Hits::default()
-        };
-        for (id, e) in candidates {
-            // Validated at write time; a classifier that cannot take this state is skipped.
-            if accepts(&e.initiation, state).unwrap_or(false) {
-                let s = score(&e.initiation, state).unwrap_or(f64::NEG_INFINITY);
-                out.hits.push(Hit {
-                    id,
-                    version: e.version,
-                    score: s,
-                });
+        // Evaluated under the read lock (writers wait for one pass, well under a millisecond
+        // at 10 000 skills); only the hits' ids are copied. One evaluation per candidate, the
+        // state's features shared by the candidates with the same degree and bounds.
+        let mut out = Hits::default();
+        let mut scorer = Scorer::new(state);
+        self.read(|i| {
+            let Some(m) = i.envs.get(env) else { return };
+            for (id, e) in m {
+                if abstraction.is_some_and(|a| e.abstraction != a)
+                    || tag.is_some_and(|t| !e.tags.iter().any(|x| x == t))
+                {
+                    continue;
+                }
+                out.candidates += 1;
+                // Validated at write time; a classifier that cannot take this state is skipped.
+                if let Ok((true, s)) = scorer.judge(&e.initiation) {
+                    out.hits.push(Hit {
+                        id: id.clone(),
+                        version: e.version,
+                        score: s,
+                    });
+                }
             }
-        }
+        });
         out.accepted = out.hits.len() as u64;
         out.hits
             .sort_by(|a, b| b.score.total_cmp(&a.score).then_with(|| a.id.cmp(&b.id)));

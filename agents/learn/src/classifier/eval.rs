@@ -1,4 +1,5 @@
-//! Evaluating a [`Classifier`] on a state: its decision value and whether it accepts the state.
+//! Evaluating a [`Classifier`] on a state: its decision value and whether it accepts the state;
+//! [`Scorer`] for many classifiers on one state.
 
 use skillbus_wire::msg::{Classifier, ClassifierKind};
 
@@ -25,56 +26,121 @@ pub enum ClassifierError {
 
 /// The decision value `w · φ(x)` (`+∞` for `Always`), ignoring `max_distance`.
 pub fn score(c: &Classifier, state: &[f64]) -> Result<f64, ClassifierError> {
-    if state.len() != c.inputs() {
-        return Err(ClassifierError::StateDimension {
-            got: state.len(),
-            expected: c.inputs(),
-        });
-    }
-    if state.iter().any(|x| !x.is_finite()) {
-        return Err(ClassifierError::NonFinite);
-    }
-    if c.kind == ClassifierKind::Always {
-        return Ok(f64::INFINITY);
-    }
-    let poly = PolyFeatures::new(c.degree, c.inputs()).ok_or(ClassifierError::TooLarge {
-        degree: c.degree,
-        inputs: c.inputs(),
-    })?;
-    if c.weights.len() != poly.len() {
-        return Err(ClassifierError::WeightCount {
-            got: c.weights.len(),
-            expected: poly.len(),
-            degree: c.degree,
-            inputs: c.inputs(),
-        });
-    }
-    let scaled: Vec<f64> = state
-        .iter()
-        .zip(&c.bounds)
-        .map(|(&x, &b)| unit(x, b))
-        .collect();
-    let phi = poly.eval(&scaled);
-    Ok(phi.iter().zip(&c.weights).map(|(f, w)| f * w).sum())
+    Scorer::new(state).score(c)
 }
 
 /// Whether `c` accepts `state`: decision value ≥ 0 and, with `max_distance`, within that
 /// Euclidean distance (raw state) of a stored positive example.
 pub fn accepts(c: &Classifier, state: &[f64]) -> Result<bool, ClassifierError> {
-    if score(c, state)? < 0.0 {
-        return Ok(false);
+    Ok(Scorer::new(state).judge(c)?.0)
+}
+
+/// Evaluates many classifiers on one state: the polynomial features of the state are
+/// computed once per degree and bounds and shared by every classifier with the same ones (the
+/// skills of one environment usually all have them), so each further classifier costs a dot
+/// product. The values are those of [`score`] to the bit: the same features, the same sum.
+#[derive(Debug, Clone)]
+pub struct Scorer<'s> {
+    state: &'s [f64],
+    finite: bool,
+    /// The sets of features computed so far.
+    cache: Vec<Features>,
+}
+
+/// The state's features for one degree and one set of bounds.
+#[derive(Debug, Clone)]
+struct Features {
+    degree: u32,
+    bounds: Vec<(f64, f64)>,
+    phi: Vec<f64>,
+}
+
+impl<'s> Scorer<'s> {
+    pub fn new(state: &'s [f64]) -> Scorer<'s> {
+        Scorer {
+            state,
+            finite: state.iter().all(|x| x.is_finite()),
+            cache: Vec::new(),
+        }
     }
-    Ok(match c.max_distance {
-        None => true,
-        Some(d) => c.positives.iter().any(|p| {
-            p.len() == state.len()
-                && p.iter()
-                    .zip(state)
-                    .map(|(a, b)| (a - b) * (a - b))
-                    .sum::<f64>()
-                    <= d * d
-        }),
-    })
+
+    /// The decision value of `c` at the state (see [`score`]).
+    ///
+    /// # Errors
+    /// The state does not fit the classifier, or is not finite.
+    pub fn score(&mut self, c: &Classifier) -> Result<f64, ClassifierError> {
+        let state = self.state;
+        if state.len() != c.inputs() {
+            return Err(ClassifierError::StateDimension {
+                got: state.len(),
+                expected: c.inputs(),
+            });
+        }
+        if !self.finite {
+            return Err(ClassifierError::NonFinite);
+        }
+        if c.kind == ClassifierKind::Always {
+            return Ok(f64::INFINITY);
+        }
+        let poly = PolyFeatures::new(c.degree, c.inputs()).ok_or(ClassifierError::TooLarge {
+            degree: c.degree,
+            inputs: c.inputs(),
+        })?;
+        if c.weights.len() != poly.len() {
+            return Err(ClassifierError::WeightCount {
+                got: c.weights.len(),
+                expected: poly.len(),
+                degree: c.degree,
+                inputs: c.inputs(),
+            });
+        }
+        let at = match self
+            .cache
+            .iter()
+            .position(|f| f.degree == c.degree && f.bounds == c.bounds)
+        {
+            Some(at) => at,
+            None => {
+                let scaled: Vec<f64> = state
+                    .iter()
+                    .zip(&c.bounds)
+                    .map(|(&x, &b)| unit(x, b))
+                    .collect();
+                self.cache.push(Features {
+                    degree: c.degree,
+                    bounds: c.bounds.clone(),
+                    phi: poly.eval(&scaled),
+                });
+                self.cache.len() - 1
+            }
+        };
+        let phi = &self.cache[at].phi;
+        Ok(phi.iter().zip(&c.weights).map(|(f, w)| f * w).sum())
+    }
+
+    /// Whether `c` accepts the state (see [`accepts`]), and its decision value.
+    ///
+    /// # Errors
+    /// As [`Scorer::score`].
+    pub fn judge(&mut self, c: &Classifier) -> Result<(bool, f64), ClassifierError> {
+        let s = self.score(c)?;
+        if s < 0.0 {
+            return Ok((false, s));
+        }
+        let state = self.state;
+        let near = match c.max_distance {
+            None => true,
+            Some(d) => c.positives.iter().any(|p| {
+                p.len() == state.len()
+                    && p.iter()
+                        .zip(state)
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum::<f64>()
+                        <= d * d
+            }),
+        };
+        Ok((near, s))
+    }
 }
 
 #[cfg(test)]
@@ -92,6 +158,50 @@ mod tests {
             max_distance: None,
             positives: vec![],
         }
+    }
+
+    #[test]
+    fn a_scorer_gives_scores_to_the_bit_over_mixed_bounds_and_degrees() {
+        let mut seed = 7u64;
+        let mut next = move || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let state = [0.31, -0.7, 0.05];
+        let mut scorer = Scorer::new(&state);
+        let mut checked = 0;
+        for k in 0..60 {
+            let degree = 1 + k % 3;
+            let bounds: Vec<(f64, f64)> = (0..3)
+                .map(|i| {
+                    (
+                        -1.0 - f64::from(k % 2) * f64::from(i),
+                        1.0 + f64::from(k % 4),
+                    )
+                })
+                .collect();
+            let n = (degree as usize + 1).pow(3);
+            let c = Classifier {
+                kind: ClassifierKind::Logistic,
+                degree,
+                bounds,
+                weights: (0..n).map(|_| next() * 2.0 - 1.0).collect(),
+                max_distance: (k % 5 == 0).then_some(0.5),
+                positives: vec![vec![0.3, -0.6, 0.0]],
+            };
+            let got = scorer.judge(&c).unwrap();
+            assert_eq!(got.1.to_bits(), score(&c, &state).unwrap().to_bits());
+            assert_eq!(got.0, accepts(&c, &state).unwrap());
+            checked += 1;
+        }
+        assert_eq!(checked, 60);
+        // Three degrees by four bound sets at most: the features were shared.
+        assert!(scorer.cache.len() <= 12, "{}", scorer.cache.len());
+        // Shape errors are the same as `score`'s.
+        let bad = Classifier::always(vec![(0.0, 1.0); 2]);
+        assert_eq!(scorer.score(&bad), score(&bad, &state));
     }
 
     #[test]

@@ -14,7 +14,7 @@ mod svm;
 mod weighting;
 
 pub use data::LabelledSet;
-pub use eval::{ClassifierError, accepts, score};
+pub use eval::{ClassifierError, Scorer, accepts, score};
 pub use learner::{ConvergenceTest, InitiationClassifier, mean_abs_change};
 pub use linear::{LinearClassifier, LinearFit};
 pub use logistic::{LogisticClassifier, LogisticConfig, sigmoid};
