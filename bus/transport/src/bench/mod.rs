@@ -28,17 +28,23 @@ pub enum PeerKind {
     Typed,
     /// Serve a raw queryable answering 8 bytes.
     RawQueryable,
+    /// Echo every 8-byte put on `{key}/ping` as a put on `{key}/pong`.
+    RawEcho,
+    /// Connect to the TCP address `key` and echo 8-byte frames: the floor of any transport.
+    TcpEcho,
     /// Serve an environment with serve_env.
     Env,
 }
 
 impl PeerKind {
     /// Every kind, in the order of [`PeerKind::name`]s.
-    pub const ALL: [PeerKind; 5] = [
+    pub const ALL: [PeerKind; 7] = [
         PeerKind::Raw8,
         PeerKind::RawEqual,
         PeerKind::Typed,
         PeerKind::RawQueryable,
+        PeerKind::RawEcho,
+        PeerKind::TcpEcho,
         PeerKind::Env,
     ];
 
@@ -49,6 +55,8 @@ impl PeerKind {
             PeerKind::RawEqual => "raw-equal",
             PeerKind::Typed => "typed",
             PeerKind::RawQueryable => "raw-queryable",
+            PeerKind::RawEcho => "raw-echo",
+            PeerKind::TcpEcho => "tcp-echo",
             PeerKind::Env => "env",
         }
     }
@@ -82,6 +90,8 @@ pub enum BenchError {
     NoReply(String),
     #[error("spawning the bench peer")]
     Spawn(#[source] std::io::Error),
+    #[error("TCP ping-pong: {0}")]
+    Tcp(#[source] std::io::Error),
     #[error("no messages received for {0:?}")]
     NoMessages(PeerKind),
     #[error("bench peer did not appear")]

@@ -63,6 +63,31 @@ where
                 .map_err(zenoh)?;
             let _ = std::io::stdin().read_to_end(&mut Vec::new());
         }
+        PeerKind::RawEcho => {
+            let pong = session
+                .declare_publisher(format!("{key}/pong"))
+                .congestion_control(CongestionControl::Block)
+                .express(true)
+                .wait()
+                .map_err(zenoh)?;
+            let _sub = session
+                .declare_subscriber(format!("{key}/ping"))
+                .callback(move |s| {
+                    let _ = pong.put(s.payload().clone()).wait();
+                })
+                .wait()
+                .map_err(zenoh)?;
+            let _ = std::io::stdin().read_to_end(&mut Vec::new());
+        }
+        PeerKind::TcpEcho => {
+            use std::io::Write;
+            let mut stream = std::net::TcpStream::connect(key).map_err(BenchError::Tcp)?;
+            stream.set_nodelay(true).map_err(BenchError::Tcp)?;
+            let mut frame = [0u8; 8];
+            while stream.read_exact(&mut frame).is_ok() {
+                stream.write_all(&frame).map_err(BenchError::Tcp)?;
+            }
+        }
         PeerKind::Env => {
             let _served = serve_env(bus, &Name::new("env", "bench")?, env)?;
             let _ = std::io::stdin().read_to_end(&mut Vec::new());
