@@ -6,6 +6,7 @@
 //! offers a consolidating [`service::LibraryClient`]. [`render`] turns its answers into the text
 //! the CLI prints.
 
+pub mod bank;
 pub mod bench;
 pub mod consolidate;
 mod db;

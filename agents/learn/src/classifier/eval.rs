@@ -94,28 +94,43 @@ impl<'s> Scorer<'s> {
                 inputs: c.inputs(),
             });
         }
+        let phi = self.features(c.degree, &c.bounds, poly);
+        Ok(phi.iter().zip(&c.weights).map(|(f, w)| f * w).sum())
+    }
+
+    /// The state's features for `degree` and `bounds` (scaled by them, then
+    /// [`PolyFeatures`]), computed once and kept. `state.len()` must equal `bounds.len()`.
+    pub fn features_for(&mut self, degree: u32, bounds: &[(f64, f64)]) -> Option<&[f64]> {
+        if self.state.len() != bounds.len() || !self.finite {
+            return None;
+        }
+        let poly = PolyFeatures::new(degree, bounds.len())?;
+        Some(self.features(degree, bounds, poly))
+    }
+
+    fn features(&mut self, degree: u32, bounds: &[(f64, f64)], poly: PolyFeatures) -> &[f64] {
+        let state = self.state;
         let at = match self
             .cache
             .iter()
-            .position(|f| f.degree == c.degree && f.bounds == c.bounds)
+            .position(|f| f.degree == degree && f.bounds == bounds)
         {
             Some(at) => at,
             None => {
                 let scaled: Vec<f64> = state
                     .iter()
-                    .zip(&c.bounds)
+                    .zip(bounds)
                     .map(|(&x, &b)| unit(x, b))
                     .collect();
                 self.cache.push(Features {
-                    degree: c.degree,
-                    bounds: c.bounds.clone(),
+                    degree,
+                    bounds: bounds.to_vec(),
                     phi: poly.eval(&scaled),
                 });
                 self.cache.len() - 1
             }
         };
-        let phi = &self.cache[at].phi;
-        Ok(phi.iter().zip(&c.weights).map(|(f, w)| f * w).sum())
+        &self.cache[at].phi
     }
 
     /// Whether `c` accepts the state (see [`accepts`]), and its decision value.
