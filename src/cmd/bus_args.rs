@@ -34,6 +34,10 @@ pub struct BusArgs {
     /// Instance name this process announces (default: HOST-PID).
     #[arg(long, global = true, env = "SKILLBUS_INSTANCE")]
     pub instance: Option<String>,
+    /// Zenoh mode: `peer` (default) or `client` (everything through the routers it connects
+    /// to; see `skillbus router`).
+    #[arg(long, global = true, value_parser = ["peer", "client"])]
+    pub mode: Option<String>,
 }
 
 impl BusArgs {
@@ -45,6 +49,7 @@ impl BusArgs {
             listen: self.listen.clone(),
             config_file: self.zenoh_config.clone(),
             well_known: self.well_known.clone(),
+            mode: self.mode.clone(),
         })
     }
 

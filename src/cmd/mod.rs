@@ -16,6 +16,7 @@ mod playroom_args;
 mod ps;
 mod record;
 mod report;
+mod router;
 mod schema;
 mod serve;
 mod sim;
@@ -76,6 +77,9 @@ pub enum Command {
     Demo(demo::DemoCommand),
     /// Render the learning curves of every experiment result in a folder (PNG and SVG).
     Report(report::ReportArgs),
+    /// A Zenoh router: sites connect through routers, client-mode processes (`--mode client`)
+    /// through one.
+    Router(router::RouterArgs),
     /// The live dashboard of the namespace: a web page of its processes, learning curves,
     /// worlds, skills and service answers.
     Dash(dash::DashArgs),
@@ -109,6 +113,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Library(c) => library::run(&cli.bus, c),
         Command::Skills(c) => skills::run(&cli.bus, c),
         Command::Report(a) => report::run(a),
+        Command::Router(a) => router::run(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Dash(a) => dash::run(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Record(a) => record::record(&cli.bus, a).map(|()| ExitCode::SUCCESS),
         Command::Replay(a) => record::replay_file(&cli.bus, a).map(|()| ExitCode::SUCCESS),

@@ -15,5 +15,6 @@ mod record;
 mod redroom;
 mod redroom_transfer;
 mod remote_env;
+mod router;
 mod support;
 mod up;

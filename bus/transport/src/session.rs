@@ -29,6 +29,9 @@ pub struct BusConfig {
     /// The well-known rendezvous endpoint of the zero-configuration default (7447 on loopback;
     /// tests use a private one).
     pub well_known: String,
+    /// Zenoh mode: `peer`, `client` (through a router) or `router`; `None`: the file's, or
+    /// peer.
+    pub mode: Option<String>,
 }
 
 impl Default for BusConfig {
@@ -39,6 +42,7 @@ impl Default for BusConfig {
             listen: Vec::new(),
             config_file: None,
             well_known: WELL_KNOWN_ENDPOINT.to_owned(),
+            mode: None,
         }
     }
 }
@@ -58,6 +62,9 @@ impl BusConfig {
         for l in &self.listen {
             flags.extend(["--listen".to_owned(), l.clone()]);
         }
+        if let Some(m) = &self.mode {
+            flags.extend(["--mode".to_owned(), m.clone()]);
+        }
         if let Some(f) = &self.config_file {
             flags.extend(["--zenoh-config".to_owned(), f.display().to_string()]);
         }
@@ -66,7 +73,10 @@ impl BusConfig {
 
     /// Whether this is the zero-configuration default (no file, no endpoints).
     fn is_default(&self) -> bool {
-        self.config_file.is_none() && self.connect.is_empty() && self.listen.is_empty()
+        self.config_file.is_none()
+            && self.connect.is_empty()
+            && self.listen.is_empty()
+            && self.mode.is_none()
     }
 
     /// The Zenoh configuration this describes, for a process in `role` (which matters only for
@@ -88,6 +98,9 @@ impl BusConfig {
                 c
             }
         };
+        if let Some(mode) = &self.mode {
+            set(&mut config, "mode", &format!("{mode:?}"))?;
+        }
         set(&mut config, "scouting/multicast/enabled", "false")?;
         let ephemeral = "tcp/127.0.0.1:0".to_owned();
         let (listen, connect) = match (self.is_default(), role) {
