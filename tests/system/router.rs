@@ -1,5 +1,6 @@
-//! `skillbus router`: a Zenoh router, and processes in client mode that reach each other only
-//! through it — a simulator and an agent on it learn nothing of each other's endpoints, yet the
+//! `skillbus router`: two sites joined by routers (the second router connects to the first),
+//! and processes in client mode that reach each other only through them — a simulator behind
+//! one router and an agent behind the other learn nothing of each other's endpoints, yet the
 //! agent's episodes run and `skillbus ps` (also a client) lists everyone with what they serve.
 
 use std::time::Duration;
@@ -13,25 +14,33 @@ fn skillbus(name: &str, ns: &str, args: &[&str]) -> Proc {
 }
 
 #[test]
-fn clients_reach_each_other_through_a_router() {
+fn clients_of_two_sites_reach_each_other_through_their_routers() {
     let ns = unique_namespace("router");
-    let mut router = skillbus("router", &ns, &["router", "--listen", "tcp/127.0.0.1:0"]);
-    let line = router.wait_for_line("router listening on", WAIT);
-    let endpoint = line[line.find("tcp/").unwrap()..]
-        .split([',', ' '])
-        .next()
-        .unwrap()
-        .trim()
-        .to_owned();
-    let client = |name: &str, args: &[&str]| {
-        let mut all = vec!["--mode", "client", "--connect", endpoint.as_str()];
+    let start_router = |name: &str, args: &[&str]| {
+        let mut all = vec!["router", "--listen", "tcp/127.0.0.1:0"];
+        all.extend_from_slice(args);
+        let mut router = skillbus(name, &ns, &all);
+        let line = router.wait_for_line("router listening on", WAIT);
+        let endpoint = line[line.find("tcp/").unwrap()..]
+            .split([',', ' '])
+            .next()
+            .unwrap()
+            .trim()
+            .to_owned();
+        (router, endpoint)
+    };
+    let (mut router, endpoint) = start_router("router-a", &[]);
+    let (mut router_b, endpoint_b) = start_router("router-b", &["--connect", endpoint.as_str()]);
+    let client = |name: &str, behind: &str, args: &[&str]| {
+        let mut all = vec!["--mode", "client", "--connect", behind];
         all.extend_from_slice(args);
         skillbus(name, &ns, &all)
     };
-    let mut sim = client("sim", &["sim", "pinball", "--name", "pinball"]);
+    let mut sim = client("sim", &endpoint, &["sim", "pinball", "--name", "pinball"]);
     sim.wait_for_line("serving", WAIT);
     let mut agent = client(
         "agent",
+        &endpoint_b,
         &[
             "agent",
             "random",
@@ -50,7 +59,7 @@ fn clients_reach_each_other_through_a_router() {
         "{:?}",
         agent.seen
     );
-    let mut ps = client("ps", &["ps"]);
+    let mut ps = client("ps", &endpoint_b, &["ps"]);
     assert!(ps.wait_exit(WAIT).success(), "{:?}", ps.seen);
     let table = ps.seen.join("\n");
     assert!(
@@ -58,12 +67,13 @@ fn clients_reach_each_other_through_a_router() {
         "{table}"
     );
     assert!(table.contains("env pinball"), "{table}");
-    // Without the router, a client finds no one: the simulator is out of its reach.
+    // Without the first site's router, the second site cannot reach the simulator.
     router.term();
     assert!(router.wait_exit(WAIT).success(), "{:?}", router.seen);
     std::thread::sleep(Duration::from_millis(500));
     let mut lost = client(
         "agent",
+        &endpoint_b,
         &[
             "agent",
             "random",
@@ -77,4 +87,5 @@ fn clients_reach_each_other_through_a_router() {
     );
     assert!(!lost.wait_exit(WAIT).success(), "{:?}", lost.seen);
     sim.term();
+    router_b.term();
 }

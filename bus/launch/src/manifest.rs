@@ -298,6 +298,17 @@ mod tests {
         let text = include_str!("../../../examples/flat.toml");
         let m = Manifest::parse(text, "flat", PathBuf::new()).unwrap();
         assert!(m.processes.iter().any(|p| p.kind == Kind::Job));
+        let text = include_str!("../../../examples/hosts/lan.toml");
+        let m = Manifest::parse(text, "lan", PathBuf::new()).unwrap();
+        let hosts: std::collections::BTreeSet<&str> =
+            m.processes.iter().map(|p| p.host.as_str()).collect();
+        assert_eq!(hosts.into_iter().collect::<Vec<_>>(), ["A", "B", "C"]);
+        let text = include_str!("../../../examples/hosts/sites.toml");
+        let m = Manifest::parse(text, "sites", PathBuf::new()).unwrap();
+        assert_eq!(
+            m.processes.iter().filter(|p| p.run[0] == "router").count(),
+            2
+        );
     }
 
     #[test]
