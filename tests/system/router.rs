@@ -30,7 +30,7 @@ fn clients_of_two_sites_reach_each_other_through_their_routers() {
         (router, endpoint)
     };
     let (mut router, endpoint) = start_router("router-a", &[]);
-    let (mut router_b, endpoint_b) = start_router("router-b", &["--connect", endpoint.as_str()]);
+    let (router_b, endpoint_b) = start_router("router-b", &["--connect", endpoint.as_str()]);
     let client = |name: &str, behind: &str, args: &[&str]| {
         let mut all = vec!["--mode", "client", "--connect", behind];
         all.extend_from_slice(args);
