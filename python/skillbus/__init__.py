@@ -3,9 +3,9 @@ environments both ways (``skillbus.gym``). Pure Python over eclipse-zenoh and cb
 
 from .bus import Bus, Presence
 from .errors import DecodeError, NoResponder, RemoteError, SkillbusError, Timeout
-from .messages import (EnvSpec, EpisodeStat, Message, Observation, ProcessInfo, Reset, SkillDef,
+from .messages import (BatchReply, BatchRequest, EnvSpec, EpisodeStat, Message, Observation, ProcessInfo, Reset, SkillDef,
                        StepRequest, Trajectory, Transition, VarSpec)
 
 __all__ = ["Bus", "Presence", "DecodeError", "NoResponder", "RemoteError", "SkillbusError",
-           "Timeout", "EnvSpec", "EpisodeStat", "Message", "Observation", "ProcessInfo", "Reset",
+           "Timeout", "BatchReply", "BatchRequest", "EnvSpec", "EpisodeStat", "Message", "Observation", "ProcessInfo", "Reset",
            "SkillDef", "StepRequest", "Trajectory", "Transition", "VarSpec"]

@@ -2,6 +2,8 @@
 
 * ``RemoteEnv(name)``: any skillbus simulator (``skillbus sim pinball``, a Red Room, an env
   served from Python) as a ``gymnasium.Env``, its spaces from the environment's ``EnvSpec``.
+* ``RemoteVectorEnv(name)``: a simulator serving ``--envs N`` as a
+  ``gymnasium.vector.VectorEnv``, all N stepped in one request.
 * ``serve_env(env, name)``: any Gymnasium environment served on the bus as the Rust simulators
   are (``sim/{name}/spec``, ``reset``, ``step``, and each transition published on
   ``sim/{name}/transitions``), so the Rust learners (``skillbus agent chaining --env NAME``)
@@ -17,7 +19,9 @@ import gymnasium
 import numpy as np
 
 from .bus import Bus
-from .messages import EnvSpec, Observation, Reset, StepRequest, Transition, VarSpec
+from .errors import RemoteError
+from .messages import (BatchReply, BatchRequest, EnvSpec, Observation, Reset, StepRequest,
+                       Transition, VarSpec)
 
 
 def spaces(spec: EnvSpec):
@@ -181,3 +185,101 @@ def serve_env(env: gymnasium.Env, name: str, bus: Optional[Bus] = None,
     until the returned ``ServedEnv`` is closed or the process ends."""
     bus = bus or Bus()
     return ServedEnv(env, name, bus, spec_of(env, names, max_steps), announce)
+
+
+class RemoteVectorEnv(gymnasium.vector.VectorEnv):
+    """The slots of a simulator serving ``--envs N`` as a Gymnasium vector environment: every
+    ``step`` is one request on ``sim/{name}/batch`` for all N.
+
+    Autoreset is Gymnasium's next-step mode: a slot whose episode ended on one ``step`` is
+    reset on the next (its action ignored; reward 0, not terminated, not truncated).
+    ``reset(seed=s)`` seeds slot k with ``s + k`` (a list gives one seed per slot).
+    """
+
+    metadata = {"render_modes": [], "autoreset_mode": gymnasium.vector.AutoresetMode.NEXT_STEP}
+
+    def __init__(self, name: str, bus: Optional[Bus] = None, wait: float = 10.0,
+                 timeout: float = 5.0):
+        self._own = bus is None
+        self.bus = bus or Bus()
+        self.name = name
+        self.env_spec: EnvSpec = self.bus.get_waiting(f"sim/{name}/spec", EnvSpec, wait=wait,
+                                                      timeout=timeout)
+        self.num_envs = self.env_spec.envs
+        self.single_observation_space, self.single_action_space = spaces(self.env_spec)
+        self.observation_space = gymnasium.vector.utils.batch_space(
+            self.single_observation_space, self.num_envs)
+        self.action_space = gymnasium.vector.utils.batch_space(self.single_action_space,
+                                                               self.num_envs)
+        self._discrete = "Discrete" in self.env_spec.actions
+        self._batch = self.bus.querier(f"sim/{name}/batch", BatchReply, timeout)
+        self._cursors: list = [None] * self.num_envs
+        self._obs = np.zeros((self.num_envs, len(self.env_spec.variables)), dtype=np.float64)
+
+    def reset(self, *, seed=None, options: Optional[dict] = None):
+        n = self.num_envs
+        if seed is None:
+            seeds = [None] * n
+        elif isinstance(seed, int):
+            seeds = [seed + k for k in range(n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != n:
+                raise ValueError(f"{len(seeds)} seeds for {n} environments")
+        self._exchange(BatchRequest(resets=[{"slot": k, "seed": s} for k, s in enumerate(seeds)]))
+        return self._obs.copy(), {}
+
+    def step(self, actions):
+        actions = np.asarray(actions)
+        n = self.num_envs
+        resets, slots, episodes, ts, rows = [], [], [], [], []
+        for k, cursor in enumerate(self._cursors):
+            if cursor is None:
+                resets.append({"slot": k, "seed": None})
+            else:
+                slots.append(k)
+                episodes.append(cursor[0])
+                ts.append(cursor[1])
+                rows.append(actions[k])
+        if self._discrete:
+            column = {"Discrete": [int(a) for a in rows]}
+        else:
+            dims = len(self.env_spec.actions["Continuous"]["dims"])
+            column = {"Continuous": {"dims": dims,
+                                     "values": [float(x) for r in rows for x in np.ravel(r)]}}
+        request = BatchRequest(resets=resets, steps={"slots": slots, "episodes": episodes,
+                                                     "ts": ts, "actions": column})
+        reply = self._exchange(request)
+        rewards = np.zeros(n, dtype=np.float64)
+        terminated = np.zeros(n, dtype=np.bool_)
+        truncated = np.zeros(n, dtype=np.bool_)
+        steps = reply.steps
+        for i, k in enumerate(steps["slots"]):
+            rewards[k] = steps["rewards"][i]
+            terminated[k] = steps["terminal"][i]
+            truncated[k] = steps["truncated"][i]
+        return self._obs.copy(), rewards, terminated, truncated, {}
+
+    def _exchange(self, request: BatchRequest) -> BatchReply:
+        reply = self._batch.call(request)
+        if reply.refused:
+            r = reply.refused[0]
+            self._cursors[r["slot"]] = None
+            raise RemoteError(self._batch.key, f"slot {r['slot']}: {r['reason']}")
+        for o in reply.observations:
+            k, obs = o["slot"], o["observation"]
+            self._cursors[k] = (obs["episode"], 0)
+            self._obs[k] = obs["state"]
+        steps = reply.steps
+        if steps.get("slots"):
+            d = steps["dims"]
+            nxt = np.asarray(steps["next_states"], dtype=np.float64).reshape(-1, d)
+            for i, k in enumerate(steps["slots"]):
+                done = steps["terminal"][i] or steps["truncated"][i]
+                self._cursors[k] = None if done else (steps["episodes"][i], steps["ts"][i] + 1)
+                self._obs[k] = nxt[i]
+        return reply
+
+    def close(self, **kwargs):
+        if self._own:
+            self.bus.close()

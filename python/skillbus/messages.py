@@ -85,6 +85,8 @@ class EnvSpec(Message):
     geometry: Optional[dict] = None
     max_steps: Optional[int] = None
     dt: Optional[float] = None
+    envs: int = 1
+    """Environments (slots) behind this spec: a simulator serving ``--envs N`` has N."""
 
     def to_wire(self) -> dict:
         v = dataclasses.asdict(self)
@@ -237,6 +239,35 @@ class SkillDef(Message):
     replay: Optional[dict] = None
 
 
+@dataclass
+class BatchRequest(Message):
+    """Slots of a vector environment reset and stepped in one request (``sim/{env}/batch``).
+
+    ``resets`` is a list of ``{"slot": k, "seed": s}``; ``steps`` holds columns: ``slots``,
+    ``episodes``, ``ts`` (where each slot's episode is) and ``actions``, either
+    ``{"Discrete": [a, …]}`` or ``{"Continuous": {"dims": d, "values": [row after row]}}``.
+    """
+
+    SCHEMA: ClassVar[str] = "skillbus.BatchRequest/v1"
+    resets: list = field(default_factory=list)
+    steps: dict = field(default_factory=lambda: {"slots": [], "episodes": [], "ts": [],
+                                                 "actions": {"Discrete": []}})
+
+
+@dataclass
+class BatchReply(Message):
+    """The reply to a ``BatchRequest``: ``observations`` of the reset slots
+    (``{"slot": k, "observation": {"episode": e, "state": [...]}}``), the stepped slots'
+    transitions as columns in ``steps`` (``dims``, ``slots``, ``episodes``, ``ts``, ``states``,
+    ``actions``, ``rewards``, ``next_states``, ``terminal``, ``truncated``; states row after row),
+    and ``refused`` slots with their reasons."""
+
+    SCHEMA: ClassVar[str] = "skillbus.BatchReply/v1"
+    observations: list = field(default_factory=list)
+    steps: dict = field(default_factory=dict)
+    refused: list = field(default_factory=list)
+
+
 MESSAGES = [EnvSpec, Reset, Observation, StepRequest, Transition, Trajectory,
-            EpisodeStat, ProcessInfo, SkillDef]
+            EpisodeStat, ProcessInfo, SkillDef, BatchRequest, BatchReply]
 """Every typed message of this module (checked against the Rust schemas by the tests)."""

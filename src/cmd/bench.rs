@@ -28,11 +28,18 @@ pub struct BusBenchArgs {
     /// Interleaved repetitions of every measurement; medians are reported.
     #[arg(long, default_value_t = 5)]
     pub rounds: usize,
+    /// Slots of the vector environment (Pinball) stepped per batch.
+    #[arg(long, default_value_t = 256)]
+    pub envs: usize,
+    /// Batches per vector run.
+    #[arg(long, default_value_t = 2_000)]
+    pub batches: u64,
 }
 
 #[derive(Debug, Args)]
 pub struct PeerArgs {
-    /// raw8, raw-equal, typed, raw-queryable or env (serves Pinball).
+    /// raw8, raw-equal, typed, raw-queryable, raw-echo, tcp-echo, env (serves Pinball) or
+    /// vec-env (serves `count` Pinballs).
     #[arg(long)]
     pub kind: PeerKind,
     #[arg(long)]
@@ -43,18 +50,23 @@ pub struct PeerArgs {
 
 pub fn run(bus_args: &BusArgs, cmd: BenchCommand) -> Result<()> {
     match cmd {
-        BenchCommand::Bus(a) => bench_bus(a),
+        BenchCommand::Bus(a) => bench_bus(a, bus_args.zenoh_config.clone()),
         BenchCommand::Peer(a) => {
             let bus = bus_args.open()?;
-            let env = Pinball::new(PinballConfig::resolve("simple")?, PinballOptions::default());
-            Ok(bench::peer(&bus, a.kind, &a.key, a.count, env)?)
+            Ok(bench::peer(&bus, a.kind, &a.key, a.count, pinball()?)?)
         }
     }
 }
 
-fn bench_bus(a: BusBenchArgs) -> Result<()> {
+fn bench_bus(a: BusBenchArgs, zenoh_config: Option<std::path::PathBuf>) -> Result<()> {
     let exe = std::env::current_exe().context("locating the skillbus executable")?;
-    let h = Harness::open(exe)?;
+    if let Some(file) = &zenoh_config {
+        println!(
+            "both processes use the Zenoh configuration {}",
+            file.display()
+        );
+    }
+    let h = Harness::open(exe, zenoh_config)?;
     let rounds = a.rounds.max(1);
     println!(
         "bus throughput: {} messages per run, {rounds} interleaved runs each, publisher and subscriber \
@@ -71,5 +83,27 @@ fn bench_bus(a: BusBenchArgs) -> Result<()> {
     for line in h.round_trips(a.round_trips, rounds)?.lines() {
         println!("{line}");
     }
+    println!(
+        "vector environment: {} batches of {} Pinball slots per run, {rounds} interleaved runs; medians",
+        a.batches, a.envs
+    );
+    for line in h
+        .vector_rates(a.envs.max(1), a.batches, rounds, pinball()?)?
+        .lines()
+    {
+        println!("{line}");
+    }
     Ok(())
+}
+
+/// The benchmarks' Pinball, the simple table, slot k seeded with k.
+fn pinball() -> Result<impl Fn(u64) -> Pinball> {
+    let table = PinballConfig::resolve("simple")?;
+    Ok(move |seed| {
+        let options = PinballOptions {
+            seed,
+            ..PinballOptions::default()
+        };
+        Pinball::new(table.clone(), options)
+    })
 }

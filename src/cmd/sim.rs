@@ -42,6 +42,18 @@ pub struct RedroomArgs {
     /// Episode step cap (default: 30 simulated minutes).
     #[arg(long)]
     pub max_steps: Option<u64>,
+    #[command(flatten)]
+    pub slots: SlotsArgs,
+}
+
+/// How many environments one simulator process serves.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct SlotsArgs {
+    /// Serve N independent environments (slots 0..N) stepped together on `sim/{env}/batch`, as a
+    /// vector environment; slot k's resets without a seed use seed + k. With N > 1 the single
+    /// `reset`/`step` protocol is not served.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=65536))]
+    pub envs: u32,
 }
 
 #[derive(Debug, Clone, Copy, ValueEnum)]
@@ -68,6 +80,8 @@ pub struct PinballArgs {
     /// Episode step cap (episodes end truncated after this many steps).
     #[arg(long)]
     pub max_steps: Option<u64>,
+    #[command(flatten)]
+    pub slots: SlotsArgs,
 }
 
 #[derive(Debug, Args)]
@@ -81,6 +95,8 @@ pub struct PlayroomArgs {
     /// Episode step cap (episodes end truncated after this many steps).
     #[arg(long)]
     pub max_steps: Option<u64>,
+    #[command(flatten)]
+    pub slots: SlotsArgs,
 }
 
 /// The policy of Playroom sample trajectories.
@@ -125,52 +141,72 @@ fn redroom(bus_args: &BusArgs, a: RedroomArgs) -> Result<()> {
     }
     let defaults = RedRoomOptions::default();
     let what = format!("the Red Room ({})", room.name);
-    let env = RedRoom::new(
-        room,
-        RedRoomOptions {
-            seed: a.seed,
-            hz: a.hz,
-            noise: Noise::default().scaled(a.noise),
-            max_steps: a.max_steps.or(defaults.max_steps),
-            ..defaults
-        },
-    );
-    serve(bus_args, &name, env, &what)
+    let make = |seed| {
+        RedRoom::new(
+            room.clone(),
+            RedRoomOptions {
+                seed,
+                hz: a.hz,
+                noise: Noise::default().scaled(a.noise),
+                max_steps: a.max_steps.or(defaults.max_steps),
+                ..defaults
+            },
+        )
+    };
+    serve(bus_args, &name, a.slots.build(a.seed, make), &what)
 }
 
 fn pinball(bus_args: &BusArgs, a: PinballArgs) -> Result<()> {
     let name = Name::new("env", a.name.clone())?;
     let config = PinballConfig::resolve(&a.config)
         .with_context(|| format!("loading Pinball configuration {}", a.config))?;
-    let env = Pinball::new(
-        config,
-        PinballOptions {
-            rules: a.rules.into(),
-            seed: a.seed,
-            max_steps: a.max_steps,
-        },
-    );
-    serve(bus_args, &name, env, &format!("Pinball ({})", a.config))
+    let make = |seed| {
+        Pinball::new(
+            config.clone(),
+            PinballOptions {
+                rules: a.rules.into(),
+                seed,
+                max_steps: a.max_steps,
+            },
+        )
+    };
+    let envs = a.slots.build(a.seed, make);
+    serve(bus_args, &name, envs, &format!("Pinball ({})", a.config))
 }
 
 fn playroom(bus_args: &BusArgs, a: PlayroomArgs) -> Result<()> {
     let name = Name::new("env", a.name.clone())?;
-    let env = Playroom::new(PlayroomOptions {
-        seed: a.seed,
-        max_steps: a.max_steps,
-    });
-    serve(bus_args, &name, env, "the Continuous Playroom")
+    let make = |seed| {
+        Playroom::new(PlayroomOptions {
+            seed,
+            max_steps: a.max_steps,
+        })
+    };
+    let envs = a.slots.build(a.seed, make);
+    serve(bus_args, &name, envs, "the Continuous Playroom")
 }
 
-/// Serves `env` as `name` until Ctrl-C/SIGTERM, then closes the bus.
-fn serve<E>(bus_args: &BusArgs, name: &Name, env: E, what: &str) -> Result<()>
+impl SlotsArgs {
+    /// The slots' environments: slot k made with seed `seed + k`.
+    fn build<E>(self, seed: u64, make: impl Fn(u64) -> E) -> Vec<E> {
+        (0..u64::from(self.envs))
+            .map(|k| make(seed.wrapping_add(k)))
+            .collect()
+    }
+}
+
+/// Serves `envs` as `name` until Ctrl-C/SIGTERM, then closes the bus.
+fn serve<E>(bus_args: &BusArgs, name: &Name, envs: Vec<E>, what: &str) -> Result<()>
 where
     E: Env + Send + 'static,
 {
     let shutdown = crate::signal::shutdown_channel()?;
     let (bus, presence) = bus_args.open_as("sim")?;
-    presence.serves(format!("env {name}: {what}"));
-    serve_until(&bus, name, env, what, &shutdown).context("serving the environment")?;
+    match envs.len() {
+        1 => presence.serves(format!("env {name}: {what}")),
+        n => presence.serves(format!("env {name}: {n} × {what}")),
+    }
+    serve_until(&bus, name, envs, what, &shutdown).context("serving the environment")?;
     bus.close()?;
     Ok(())
 }

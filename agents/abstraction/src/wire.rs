@@ -353,6 +353,7 @@ mod tests {
         s.num_actions = Some(9);
         assert_eq!(shape_of(&s, None, &lib(), &t).unwrap(), (5, 9));
         let spec = EnvSpec {
+            envs: 1,
             kind: "k".into(),
             variables: vec![],
             actions: ActionSpace::Discrete {

@@ -303,6 +303,7 @@ mod tests {
         fn new(goal: i64) -> Line {
             Line {
                 spec: EnvSpec {
+                    envs: 1,
                     kind: "line".into(),
                     variables: vec![],
                     actions: ActionSpace::Discrete {

@@ -19,6 +19,7 @@ impl Corridor {
     fn new() -> Corridor {
         Corridor {
             spec: EnvSpec {
+                envs: 1,
                 kind: "corridor".into(),
                 variables: vec![VarSpec {
                     name: "x".into(),

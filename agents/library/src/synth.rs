@@ -15,6 +15,7 @@ pub fn pinball_spec() -> EnvSpec {
         high,
     };
     EnvSpec {
+        envs: 1,
         kind: "pinball".to_owned(),
         variables: vec![
             var("x", 0.0, 1.0),

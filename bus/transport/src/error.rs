@@ -5,7 +5,7 @@ use std::time::Duration;
 use crate::{CodecError, KeyError};
 
 /// Why a bus operation failed.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 pub enum BusError {
     #[error("bad bus configuration: {0}")]
     Config(String),
@@ -25,6 +25,11 @@ pub enum BusError {
         "nothing answers on {key} (is the process that serves it running, on this namespace and network?)"
     )]
     NoResponder { key: String },
+    #[error(
+        "{key} says the simulator serves {envs} environments: step them as a vector environment \
+         (VecEnv, `sim/{{env}}/batch`) or serve one"
+    )]
+    Slots { key: String, envs: u32 },
     #[error("{key} answered with an error: {message}")]
     Remote { key: String, message: String },
     #[error("reply from {key}: {source}")]

@@ -1,4 +1,5 @@
-//! Codec benchmark: ciborium vs cbor4ii vs minicbor-serde on Transition and SkillDef, encode and
+//! Codec benchmark: ciborium vs cbor4ii vs minicbor-serde on Transition, a 256-step BatchReply and
+//! SkillDef, encode and
 //! decode. The bus uses the fastest correct one (see `src/codec.rs`).
 #![allow(clippy::unwrap_used)]
 
@@ -110,8 +111,21 @@ fn bench_type<T: Serialize + DeserializeOwned + PartialEq + std::fmt::Debug>(
     g.finish();
 }
 
+/// A reply to a batch of 256 Pinball steps (the vector benchmark's size).
+fn batch_reply() -> BatchReply {
+    let mut reply = BatchReply::default();
+    for slot in 0..256 {
+        let mut tr = Transition::example();
+        tr.t = u64::from(slot) * 3;
+        tr.state[0] += f64::from(slot) * 1e-3;
+        reply.steps.push(slot, &tr);
+    }
+    reply
+}
+
 fn codecs(c: &mut Criterion) {
     bench_type(c, "transition", Transition::example());
+    bench_type(c, "batch-reply-256", batch_reply());
     bench_type(c, "skilldef", skill());
 }
 

@@ -166,6 +166,14 @@ impl Keys {
     pub fn sim_step(&self, env: &Name) -> String {
         self.key(format_args!("sim/{env}/step"))
     }
+    /// `sim/{env}/batch`: queryable, BatchRequest → BatchReply (the slots of `--envs N`).
+    pub fn sim_batch(&self, env: &Name) -> String {
+        self.key(format_args!("sim/{env}/batch"))
+    }
+    /// `sim/{env}/batches`: every BatchReply of the environment (its batched transitions).
+    pub fn sim_batches(&self, env: &Name) -> String {
+        self.key(format_args!("sim/{env}/batches"))
+    }
     /// `sim/{env}/transitions`: every transition of the environment.
     pub fn sim_transitions(&self, env: &Name) -> String {
         self.key(format_args!("sim/{env}/transitions"))

@@ -144,6 +144,7 @@ fn spec(config: &PinballConfig, options: &PinballOptions) -> EnvSpec {
         high,
     };
     EnvSpec {
+        envs: 1,
         kind: "pinball".to_owned(),
         variables: vec![
             var("x", 0.0, 1.0),

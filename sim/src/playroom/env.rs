@@ -124,6 +124,7 @@ pub fn geometry_of(room: &Room) -> Geometry {
 
 fn spec(options: &PlayroomOptions) -> EnvSpec {
     EnvSpec {
+        envs: 1,
         kind: "playroom".to_owned(),
         variables: variable_names()
             .into_iter()

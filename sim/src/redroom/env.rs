@@ -289,6 +289,7 @@ fn spec(room: &Room, options: &RedRoomOptions, features: &[FeatureGeom]) -> EnvS
         high: bound,
     };
     EnvSpec {
+        envs: 1,
         kind: "redroom".to_owned(),
         variables: variables(room, m),
         actions: ActionSpace::Continuous {

@@ -68,6 +68,7 @@ impl Hub {
             bus,
             namespace,
             locator,
+            ..
         } = PrivateBus::open(&unique_namespace(test)).expect("the hub's session opens");
         Hub {
             bus,

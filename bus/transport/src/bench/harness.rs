@@ -17,8 +17,10 @@ pub struct Harness {
 impl Harness {
     /// Opens a session on namespace `bench-PID`; peers are `program` (which must take the
     /// `skillbus` command line: bus flags, then `bench peer --kind K --key KEY --count N`).
-    pub fn open(program: PathBuf) -> Result<Harness, BenchError> {
-        let private = PrivateBus::open(&format!("bench-{}", std::process::id()))?;
+    /// With `config_file`, this process and the peers use that Zenoh configuration (to measure
+    /// transport settings such as `transport.unicast.lowlatency`).
+    pub fn open(program: PathBuf, config_file: Option<PathBuf>) -> Result<Harness, BenchError> {
+        let private = PrivateBus::open_with(&format!("bench-{}", std::process::id()), config_file)?;
         Ok(Harness { private, program })
     }
 

@@ -1,5 +1,6 @@
-//! The bus benchmark of `skillbus bench bus`: throughput of Transition messages and the
-//! `RemoteEnv` round trip, each against raw Zenoh, between this process and a peer process
+//! The bus benchmark of `skillbus bench bus`: throughput of Transition messages, the
+//! `RemoteEnv` round trip, each against raw Zenoh, and vector environment steps against the same
+//! environments stepped in process, between this process and a peer process
 //! measured in the same run. The peer is a program that takes the `skillbus bench peer` command
 //! line and calls [`peer`].
 
@@ -7,6 +8,7 @@ mod harness;
 mod peer;
 mod round_trip;
 mod throughput;
+mod vector;
 
 use std::str::FromStr;
 
@@ -14,6 +16,7 @@ pub use harness::Harness;
 pub use peer::peer;
 pub use round_trip::RoundTrips;
 pub use throughput::Throughputs;
+pub use vector::VectorRates;
 
 use crate::{BusError, CodecError, EnvError, KeyError};
 
@@ -34,11 +37,13 @@ pub enum PeerKind {
     TcpEcho,
     /// Serve an environment with serve_env.
     Env,
+    /// Serve `count` environments as one vector environment with serve_envs.
+    VecEnv,
 }
 
 impl PeerKind {
     /// Every kind, in the order of [`PeerKind::name`]s.
-    pub const ALL: [PeerKind; 7] = [
+    pub const ALL: [PeerKind; 8] = [
         PeerKind::Raw8,
         PeerKind::RawEqual,
         PeerKind::Typed,
@@ -46,6 +51,7 @@ impl PeerKind {
         PeerKind::RawEcho,
         PeerKind::TcpEcho,
         PeerKind::Env,
+        PeerKind::VecEnv,
     ];
 
     /// The kind's name on the peer's command line (`--kind NAME`).
@@ -58,6 +64,7 @@ impl PeerKind {
             PeerKind::RawEcho => "raw-echo",
             PeerKind::TcpEcho => "tcp-echo",
             PeerKind::Env => "env",
+            PeerKind::VecEnv => "vec-env",
         }
     }
 }

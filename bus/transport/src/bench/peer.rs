@@ -8,13 +8,20 @@ use zenoh::Wait;
 use zenoh::qos::CongestionControl;
 
 use super::{BenchError, PeerKind, zenoh};
-use crate::env::serve_env;
+use crate::env::{serve_env, serve_envs};
 use crate::msg::Transition;
 use crate::{Bus, Env, Name, codec};
 
 /// Plays `kind` on `key`: publishers send `count` messages once a subscriber matches and
-/// return; servers answer until stdin closes. `env` is what [`PeerKind::Env`] serves.
-pub fn peer<E>(bus: &Bus, kind: PeerKind, key: &str, count: u64, env: E) -> Result<(), BenchError>
+/// return; servers answer until stdin closes. [`PeerKind::Env`] serves `make(0)`,
+/// [`PeerKind::VecEnv`] `make(k)` for slots k in `0..count`.
+pub fn peer<E>(
+    bus: &Bus,
+    kind: PeerKind,
+    key: &str,
+    count: u64,
+    make: impl Fn(u64) -> E,
+) -> Result<(), BenchError>
 where
     E: Env + Send + 'static,
 {
@@ -89,7 +96,12 @@ where
             }
         }
         PeerKind::Env => {
-            let _served = serve_env(bus, &Name::new("env", "bench")?, env)?;
+            let _served = serve_env(bus, &Name::new("env", "bench")?, make(0))?;
+            let _ = std::io::stdin().read_to_end(&mut Vec::new());
+        }
+        PeerKind::VecEnv => {
+            let envs = (0..count.max(1)).map(make).collect();
+            let _served = serve_envs(bus, &Name::new("env", "bench-vec")?, envs)?;
             let _ = std::io::stdin().read_to_end(&mut Vec::new());
         }
     }

@@ -10,7 +10,7 @@ mod subscribe;
 mod worker;
 
 pub use publish::Publisher;
-pub use query::{Querier, Reply};
+pub use query::{Pending, Querier, Reply};
 pub use queryable::{Queryable, Request, Responder};
 pub use subscribe::{Subscriber, Update};
 pub use worker::{WorkerQueryable, WorkerStats};

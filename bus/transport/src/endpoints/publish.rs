@@ -34,6 +34,14 @@ impl<T: Message> Publisher<T> {
         })
     }
 
+    /// Whether any subscriber matches now (to skip encoding what nobody would receive).
+    pub fn matched(&self) -> bool {
+        self.inner
+            .matching_status()
+            .wait()
+            .is_ok_and(|status| status.matching())
+    }
+
     /// The key this publisher puts on.
     pub fn key(&self) -> &str {
         &self.key

@@ -242,6 +242,13 @@ pub struct Querier<Req, Resp> {
 impl<Req: Message, Resp: Message> Querier<Req, Resp> {
     /// Sends `body` and waits for the first reply.
     pub fn call(&self, body: &Req) -> Result<Resp, BusError> {
+        self.send(body)?.wait()
+    }
+
+    /// Sends `body` without waiting: the reply is [`Pending::wait`]'s. Several queries may be on
+    /// the wire at once; a responder that answers in order (every `Bus::serve`) answers them in
+    /// the order sent.
+    pub fn send(&self, body: &Req) -> Result<Pending<Resp>, BusError> {
         let start = Instant::now();
         let bytes = codec::encode(body)?;
         let handler = self
@@ -251,11 +258,36 @@ impl<Req: Message, Resp: Message> Querier<Req, Resp> {
             .encoding(self.request_encoding.clone())
             .wait()
             .map_err(|e| declare_error(&self.key, e))?;
-        first_reply(
-            &handler,
-            &self.key,
-            &self.reply_encoding,
+        Ok(Pending {
+            handler,
+            key: self.key.clone(),
+            encoding: self.reply_encoding.clone(),
             start,
+            timeout: self.timeout,
+            _msg: PhantomData,
+        })
+    }
+}
+
+/// A query on the wire, from [`Querier::send`].
+#[derive(Debug)]
+pub struct Pending<Resp> {
+    handler: Replies,
+    key: String,
+    encoding: Encoding,
+    start: Instant,
+    timeout: Duration,
+    _msg: PhantomData<fn() -> Resp>,
+}
+
+impl<Resp: Message> Pending<Resp> {
+    /// Waits for the first reply (within the querier's timeout, counted from the send).
+    pub fn wait(self) -> Result<Resp, BusError> {
+        first_reply(
+            &self.handler,
+            &self.key,
+            &self.encoding,
+            self.start,
             self.timeout,
         )
     }

@@ -1,12 +1,15 @@
 //! The wire `Env` trait over the bus: [`RemoteEnv`] implements it by queries to a simulator
-//! process, and [`serve_env`] exposes any `Env` on the bus.
+//! process (or as one slot of a [`VecEnv`]), and [`serve_env`]/[`serve_envs`] expose any `Env`, or
+//! many as one vector environment, on the bus.
 
 mod remote;
 mod serve;
+mod vector;
 
 pub use remote::RemoteEnv;
-pub use serve::{ServedEnv, serve_env, serve_until};
+pub use serve::{ServeStats, ServedEnv, serve_env, serve_envs, serve_until};
 pub use skillbus_wire::env::{Env, EnvError};
+pub use vector::VecEnv;
 
 /// The bus failure inside `err`, when a [`RemoteEnv`] call failed on the transport.
 pub fn bus_error(err: &EnvError) -> Option<&crate::BusError> {

@@ -1,7 +1,9 @@
-//! `RemoteEnv`: an [`Env`] whose simulator runs in another process, reached over the bus.
+//! `RemoteEnv`: an [`Env`] whose simulator runs in another process, reached over the bus by its
+//! own queries or as one slot of a [`super::VecEnv`].
 
 use std::time::Duration;
 
+use super::vector::SlotLink;
 use super::{Env, EnvError};
 use crate::BusError;
 use crate::endpoints::Querier;
@@ -9,7 +11,8 @@ use crate::keys::Name;
 use crate::msg::{Action, EnvSpec, Observation, Reset, StepRequest, Transition};
 use crate::session::Bus;
 
-/// A simulator in another process, driven through `sim/{env}/{spec,reset,step}`.
+/// A simulator in another process, driven through `sim/{env}/{spec,reset,step}`, or one slot of
+/// a vector environment driven through `sim/{env}/batch` ([`super::VecEnv::into_slots`]).
 ///
 /// Every call has a timeout: a simulator that has gone away is a [`BusError::Timeout`] or
 /// [`BusError::NoResponder`] within it, never a hang.
@@ -17,16 +20,30 @@ use crate::session::Bus;
 pub struct RemoteEnv {
     name: Name,
     spec: EnvSpec,
-    reset: Querier<Reset, Observation>,
-    step: Querier<StepRequest, Transition>,
+    link: Link,
     /// `(episode, next t)` of the current episode; `None` before the first reset or after the end.
     cursor: Option<(u64, u64)>,
     ended: Option<(u64, u64)>,
 }
 
+/// How calls reach the simulator.
+#[derive(Debug)]
+enum Link {
+    Single(Box<Single>),
+    Slot(SlotLink),
+}
+
+/// The simulator's own reset and step queryables.
+#[derive(Debug)]
+struct Single {
+    reset: Querier<Reset, Observation>,
+    step: Querier<StepRequest, Transition>,
+}
+
 impl RemoteEnv {
     /// Connects to environment `name`, waiting up to `wait` for it to appear; each later call
-    /// times out after `timeout`.
+    /// times out after `timeout`. A simulator serving several slots is refused
+    /// ([`BusError::Slots`]): take one with [`super::VecEnv::into_slots`].
     pub fn connect(
         bus: &Bus,
         name: &Name,
@@ -36,14 +53,33 @@ impl RemoteEnv {
         let keys = bus.keys();
         let spec_key = keys.sim_spec(name);
         let spec = bus.get_waiting::<EnvSpec>(&spec_key, wait, timeout)?;
-        Ok(RemoteEnv {
-            name: name.clone(),
-            spec,
+        if spec.envs != 1 {
+            return Err(BusError::Slots {
+                key: spec_key,
+                envs: spec.envs,
+            });
+        }
+        let link = Link::Single(Box::new(Single {
             reset: bus.querier(keys.sim_reset(name), timeout)?,
             step: bus.querier(keys.sim_step(name), timeout)?,
+        }));
+        Ok(RemoteEnv::over(name.clone(), spec, link))
+    }
+
+    /// Slot `link` of a vector environment.
+    pub(super) fn slot(name: Name, mut spec: EnvSpec, link: SlotLink) -> RemoteEnv {
+        spec.envs = 1;
+        RemoteEnv::over(name, spec, Link::Slot(link))
+    }
+
+    fn over(name: Name, spec: EnvSpec, link: Link) -> RemoteEnv {
+        RemoteEnv {
+            name,
+            spec,
+            link,
             cursor: None,
             ended: None,
-        })
+        }
     }
 
     /// The environment's name on the bus.
@@ -59,7 +95,10 @@ impl Env for RemoteEnv {
 
     fn reset(&mut self, seed: Option<u64>) -> Result<Observation, EnvError> {
         self.cursor = None;
-        let obs = self.reset.call(&Reset { seed })?;
+        let obs = match &self.link {
+            Link::Single(single) => single.reset.call(&Reset { seed })?,
+            Link::Slot(link) => link.reset(seed)?,
+        };
         self.cursor = Some((obs.episode, 0));
         self.ended = None;
         Ok(obs)
@@ -76,11 +115,15 @@ impl Env for RemoteEnv {
             .actions
             .check(action)
             .map_err(EnvError::InvalidAction)?;
-        let tr = self.step.call(&StepRequest {
+        let request = StepRequest {
             episode,
             t,
             action: action.clone(),
-        })?;
+        };
+        let tr = match &self.link {
+            Link::Single(single) => single.step.call(&request)?,
+            Link::Slot(link) => link.step(request)?,
+        };
         if tr.done() {
             self.cursor = None;
             self.ended = Some((episode, t + 1));

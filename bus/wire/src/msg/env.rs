@@ -115,6 +115,19 @@ pub struct EnvSpec {
     /// duration).
     #[serde(default)]
     pub dt: Option<f64>,
+    /// Environments behind this spec: a simulator serving `--envs N` has `N` slots, each an
+    /// independent environment stepped on `sim/{env}/batch`; in process and by default 1.
+    #[serde(default = "one", skip_serializing_if = "is_one")]
+    #[schemars(default = "one")]
+    pub envs: u32,
+}
+
+fn one() -> u32 {
+    1
+}
+
+fn is_one(n: &u32) -> bool {
+    *n == 1
 }
 
 /// Start a new episode; `seed` makes the start state reproducible.

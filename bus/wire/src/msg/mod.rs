@@ -5,6 +5,7 @@
 //! schema or version differs from the one the receiver expects.
 
 mod abstraction;
+mod batch;
 mod cst;
 mod env;
 mod library;
@@ -15,6 +16,10 @@ mod stat;
 pub use abstraction::{
     AbstractionScore, FitScore, InitialWeights, LibrarySource, SampleCount, SelectionParams,
     SelectionReply, SelectionRequest, SelectionSetup,
+};
+pub use batch::{
+    BatchActions, BatchReply, BatchRequest, BatchSteps, BatchTransitions, SlotObservation,
+    SlotRefusal, SlotReset,
 };
 pub use cst::{
     Modality, ModelLibrary, NoisePriorReading, SegmentInfo, SegmentParams, SegmentReply,
@@ -75,6 +80,8 @@ message! {
     Action => "skillbus.Action" / 1,
     Reset => "skillbus.Reset" / 1,
     StepRequest => "skillbus.StepRequest" / 1,
+    BatchRequest => "skillbus.BatchRequest" / 1,
+    BatchReply => "skillbus.BatchReply" / 1,
     Transition => "skillbus.Transition" / 1,
     Trajectory => "skillbus.Trajectory" / 1,
     EnvSpec => "skillbus.EnvSpec" / 1,
