@@ -88,6 +88,9 @@ pub struct RemoteArgs {
     /// Seconds before a step without reply is an error.
     #[arg(long, default_value_t = 5.0)]
     pub timeout: f64,
+    /// The slot to drive when the simulator serves several (`sim … --envs N`).
+    #[arg(long)]
+    pub slot: Option<u32>,
 }
 
 impl RemoteArgs {
@@ -96,6 +99,7 @@ impl RemoteArgs {
             env: self.env.clone(),
             wait: Duration::from_secs_f64(self.wait),
             timeout: Duration::from_secs_f64(self.timeout),
+            slot: self.slot,
         }
     }
 }
@@ -113,6 +117,11 @@ pub struct FlatArgs {
     /// Name under which episode statistics are published (metrics/{agent}/episodes).
     #[arg(long, default_value = "flat")]
     pub agent: String,
+    /// Learners at once, one per slot of a vector environment (`sim … --envs N`) from --slot
+    /// (default 0), stepped in shared batches; run r learns with the harness's run seed r of
+    /// --seed.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub runs: u32,
 }
 
 /// The flat learner's parameters; the defaults are the seed's for the first Pinball instance.
@@ -181,6 +190,11 @@ pub struct ChainingAgentArgs {
     /// converges and at the end).
     #[arg(long, default_value_t = 25)]
     pub announce_every: u64,
+    /// Learners at once, one per slot of a vector environment (`sim … --envs N`) from --slot
+    /// (default 0), stepped in shared batches; run r learns with the harness's run seed r of
+    /// --seed.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub runs: u32,
 }
 
 pub fn run(bus: &BusArgs, cmd: AgentCommand) -> Result<()> {
@@ -214,6 +228,7 @@ fn flat(bus_args: &BusArgs, a: FlatArgs) -> Result<()> {
         learner: a.learner.config(),
         seed: a.seed,
         agent: a.agent,
+        runs: a.runs,
     };
     println!("{FLAT_HEADER}");
     run.run(&bus, |d| println!("{}", FlatRun::line(d)))?;
@@ -229,6 +244,7 @@ fn chaining(bus_args: &BusArgs, a: ChainingAgentArgs) -> Result<()> {
         seed: a.seed,
         agent: a.agent,
         announce_every: a.announce_every,
+        runs: a.runs,
     };
     println!("{CHAINING_HEADER}");
     run.run(&bus, |d| println!("{}", ChainingRun::line(d)))?;

@@ -7,7 +7,7 @@ use skillbus_bus::msg::EpisodeStat;
 use skillbus_bus::{Bus, Env, Name};
 use skillbus_chaining::{Announcer, ChainingAgent, ChainingConfig, EpisodeReport};
 
-use super::{AgentError, Done, Remote, rate};
+use super::{AgentError, Done, Remote, rate, run_all, run_seed};
 
 /// The chaining agent's settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -15,7 +15,8 @@ pub struct ChainingRun {
     pub remote: Remote,
     pub episodes: u64,
     pub config: ChainingConfig,
-    /// Seed of the agent; episode k resets the environment with seed + k.
+    /// Seed of the agent; episode k resets the environment with seed + k. With several runs,
+    /// run r uses `run_seed(seed, r)` (the harness's run seeds) in its place.
     pub seed: u64,
     /// Name under which episode statistics are published (`metrics/{agent}/episodes`); also
     /// the prefix of the skill ids.
@@ -23,10 +24,13 @@ pub struct ChainingRun {
     /// Announce a new version of every converged skill every N episodes (0: only when it
     /// converges and at the end).
     pub announce_every: u64,
+    /// Agents at once, run r on slot `remote.slot + r` of a vector environment, its skills named
+    /// `{agent}-r{r}-…` (1: one agent on the environment or its slot, skills `{agent}-…`).
+    pub runs: u32,
 }
 
 /// The header of the lines [`ChainingRun::line`] makes.
-pub const CHAINING_HEADER: &str = "episode  return      steps  options  steps/s";
+pub const CHAINING_HEADER: &str = "episode  return      steps  options  steps/s  run";
 
 impl ChainingRun {
     /// The printed line of an episode (options: executions started).
@@ -34,23 +38,45 @@ impl ChainingRun {
         let (e, r, rate) = (d.episode, &d.report.record, d.steps_per_second);
         let used: u32 = r.options_used.iter().map(|(_, n)| n).sum();
         format!(
-            "{e:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}",
-            r.ret, r.steps
+            "{e:>7}  {:>10.1}  {:>5}  {used:>7}  {rate:>8.0}  {:>3}",
+            r.ret, r.steps, d.run
         )
     }
 
-    /// Learns for every episode, publishing each and announcing the skills due.
+    /// Learns for every episode of every run, publishing each and announcing the skills due.
     pub fn run(
         &self,
         bus: &Bus,
-        mut on_episode: impl FnMut(&Done<'_, EpisodeReport>),
+        mut on_episode: impl FnMut(&Done<'_, EpisodeReport>) + Send,
     ) -> Result<(), AgentError> {
-        let mut env = self.remote.connect(bus)?;
-        let mut agent = ChainingAgent::new(env.spec(), self.config, self.seed)?;
+        if self.runs <= 1 {
+            let mut env = self.remote.connect(bus)?;
+            return self.run_one(bus, 0, &mut env, self.seed, &mut on_episode);
+        }
+        let envs = self.remote.connect_runs(bus, self.runs)?;
+        run_all(envs, on_episode, |run, mut env, report| {
+            let seed = run_seed(self.seed, u64::from(run));
+            self.run_one(bus, run, &mut env, seed, report)
+        })
+    }
+
+    fn run_one(
+        &self,
+        bus: &Bus,
+        run: u32,
+        env: &mut dyn Env,
+        seed: u64,
+        on_episode: &mut dyn FnMut(&Done<'_, EpisodeReport>),
+    ) -> Result<(), AgentError> {
+        let mut agent = ChainingAgent::new(env.spec(), self.config, seed)?;
         let name = Name::new("agent", self.agent.clone())?;
-        agent.set_skill_prefix(format!("{name}-"));
+        agent.set_skill_prefix(if self.runs <= 1 {
+            format!("{name}-")
+        } else {
+            format!("{name}-r{run}-")
+        });
         let stats = bus.publisher::<EpisodeStat>(bus.keys().episodes(&name))?;
-        let note = format!("skill chaining, seed {}", self.seed);
+        let note = format!("skill chaining, seed {seed}");
         let who = Announcer {
             env: &self.remote.env,
             agent: name.as_str(),
@@ -58,14 +84,15 @@ impl ChainingRun {
         };
         for episode in 0..self.episodes {
             let start = Instant::now();
-            let report = agent.episode(&mut env, Some(self.seed.wrapping_add(episode)), false)?;
+            let report = agent.episode(env, Some(seed.wrapping_add(episode)), false)?;
             let rec = &report.record;
             on_episode(&Done {
+                run,
                 episode,
                 steps_per_second: rate(rec.steps, start),
                 report: &report,
             });
-            stats.put(&rec.to_stat(name.as_str(), 0, episode))?;
+            stats.put(&rec.to_stat(name.as_str(), run, episode))?;
             let last = episode + 1 == self.episodes;
             let every = self.announce_every > 0 && (episode + 1) % self.announce_every == 0;
             let due: Vec<usize> = if last || every {

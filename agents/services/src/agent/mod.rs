@@ -12,7 +12,7 @@ mod redroom;
 
 use std::time::Duration;
 
-use skillbus_bus::env::RemoteEnv;
+use skillbus_bus::env::{RemoteEnv, VecEnv};
 use skillbus_bus::{Bus, BusError, EnvError, KeyError, Name};
 
 pub use chaining::{CHAINING_HEADER, ChainingRun};
@@ -20,6 +20,7 @@ pub use flat::{FLAT_HEADER, FlatRun};
 pub use playroom::{PLAYROOM_HEADER, PlayroomRun, SelectionWhere};
 pub use random::{RANDOM_HEADER, RandomEpisode, RandomRun};
 pub use redroom::{REDROOM_HEADER, RedRoomEpisode, RedRoomReport, RedRoomRun, SkillSource};
+pub use skillbus_learn::run::run_seed;
 
 /// Which environment to drive and how patient to be with it.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,20 +31,71 @@ pub struct Remote {
     pub wait: Duration,
     /// How long a step may go without reply before it is an error.
     pub timeout: Duration,
+    /// The slot to drive when the simulator serves several (`sim … --envs N`); the first of
+    /// [`Remote::connect_runs`]'s.
+    pub slot: Option<u32>,
 }
 
 impl Remote {
-    /// Connects to the environment (waiting for it up to `wait`).
+    /// Connects to the environment (waiting for it up to `wait`): its slot `slot` when given.
     pub fn connect(&self, bus: &Bus) -> Result<RemoteEnv, AgentError> {
+        match self.slot {
+            None => {
+                let name = Name::new("env", self.env.clone())?;
+                RemoteEnv::connect(bus, &name, self.wait, self.timeout)
+                    .map_err(|source| AgentError::Connect { name, source })
+            }
+            Some(_) => Ok(self.connect_runs(bus, 1)?.remove(0)),
+        }
+    }
+
+    /// `runs` consecutive slots of a vector environment from `slot` (default 0), one per run:
+    /// runs stepping at once share batches ([`VecEnv::into_slots`]).
+    pub fn connect_runs(&self, bus: &Bus, runs: u32) -> Result<Vec<RemoteEnv>, AgentError> {
         let name = Name::new("env", self.env.clone())?;
-        RemoteEnv::connect(bus, &name, self.wait, self.timeout)
+        let first = self.slot.unwrap_or(0);
+        let range = first..first.saturating_add(runs);
+        VecEnv::connect_range(bus, &name, Some(range), self.wait, self.timeout)
+            .and_then(VecEnv::into_slots)
             .map_err(|source| AgentError::Connect { name, source })
     }
+}
+
+/// Runs one learner per environment at once, run k on `envs[k]`, each on a thread of its own;
+/// every run goes to its end, and the first error (by run) is returned.
+fn run_all<R: Send>(
+    envs: Vec<RemoteEnv>,
+    on_episode: impl FnMut(&Done<'_, R>) + Send,
+    run: impl Fn(u32, RemoteEnv, &mut dyn FnMut(&Done<'_, R>)) -> Result<(), AgentError> + Sync,
+) -> Result<(), AgentError> {
+    let report = std::sync::Mutex::new(on_episode);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = envs
+            .into_iter()
+            .enumerate()
+            .map(|(k, env)| {
+                let (run, report) = (&run, &report);
+                s.spawn(move || {
+                    run(k as u32, env, &mut |d| {
+                        if let Ok(mut f) = report.lock() {
+                            f(d);
+                        }
+                    })
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .enumerate()
+            .try_for_each(|(run, h)| h.join().unwrap_or(Err(AgentError::Panicked { run })))
+    })
 }
 
 /// One finished episode, as an agent reports it.
 #[derive(Debug)]
 pub struct Done<'a, R> {
+    /// The run it belongs to (0 unless the agent runs several, `--runs`).
+    pub run: u32,
     /// The episode's index (0-based).
     pub episode: u64,
     /// Steps per second of the episode, physics and the bus included.
@@ -71,6 +123,8 @@ pub enum AgentError {
     },
     #[error("the robot: {0}")]
     Robot(String),
+    #[error("run {run} panicked")]
+    Panicked { run: usize },
     #[error("segmenting the demonstrations (is `skillbus serve cst` running?)")]
     Segment {
         #[source]

@@ -95,6 +95,7 @@ impl PlayroomRun {
             let start = Instant::now();
             let report = agent.episode(&mut env, Some(self.seed.wrapping_add(episode)))?;
             on_episode(&Done {
+                run: 0,
                 episode,
                 steps_per_second: rate(report.record.steps, start),
                 report: &report,

@@ -75,6 +75,7 @@ impl RandomRun {
             }
             let report = RandomEpisode { ret, steps, end };
             on_episode(&Done {
+                run: 0,
                 episode,
                 steps_per_second: rate(steps, start),
                 report: &report,

@@ -153,6 +153,7 @@ impl RedRoomRun {
             report.minutes.push(seconds / 60.0);
             self.publish(bus, &stats, &name, "learn", e, &ep, seconds, &env_name)?;
             on_episode(&Done {
+                run: 0,
                 episode: e,
                 steps_per_second: rate(ep.run.steps.len() as u64, start),
                 report: &summary("learn", &ep, seconds),
@@ -186,6 +187,7 @@ impl RedRoomRun {
             let seconds = ep.seconds(dt);
             self.publish(bus, &stats, &name, "demo", d, &ep, seconds, &env_name)?;
             on_episode(&Done {
+                run: 0,
                 episode: d,
                 steps_per_second: rate(ep.run.steps.len() as u64, start),
                 report: &summary("demo", &ep, seconds),
