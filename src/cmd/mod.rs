@@ -11,6 +11,7 @@ mod dash;
 mod demo;
 mod experiment;
 mod library;
+mod merge;
 mod playroom_agent;
 mod playroom_args;
 mod ps;
@@ -96,6 +97,8 @@ pub enum Command {
     /// Welch tests, window by window, between two conditions' per-episode CSVs (and paired
     /// t-tests when their runs share seeds).
     Compare(compare::CompareArgs),
+    /// Combine an experiment's shards (`experiment … --shard I/N`) into the files of one run.
+    Merge(merge::MergeArgs),
 }
 
 /// Runs the parsed command line.
@@ -120,6 +123,7 @@ pub fn run(cli: Cli) -> Result<ExitCode> {
         Command::Info(a) => record::info(a).map(|()| ExitCode::SUCCESS),
         Command::Schema(a) => schema::run(a).map(|()| ExitCode::SUCCESS),
         Command::Compare(a) => compare::run(a).map(|()| ExitCode::SUCCESS),
+        Command::Merge(a) => merge::run(a).map(|()| ExitCode::SUCCESS),
         Command::Demo(c) => demo::run(c).map(|()| ExitCode::SUCCESS),
     }
 }

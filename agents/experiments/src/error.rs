@@ -21,6 +21,8 @@ pub enum HarnessError {
         "an experiment needs at least one run and one episode (got {runs} runs × {episodes} episodes)"
     )]
     Empty { runs: usize, episodes: usize },
+    #[error("shard {shard} has no runs: the experiment has {runs} runs, numbered 0..{runs}")]
+    EmptyShard { shard: String, runs: usize },
     #[error("run {run} does not exist: the experiment has {runs} runs, numbered 0..{runs}")]
     RunOutOfRange { run: usize, runs: usize },
     #[error("cannot start {threads} worker threads")]

@@ -13,6 +13,8 @@ use crate::progress::{self, Progress};
 use crate::write::{write_episodes, write_summary};
 use skillbus_learn::run::run_seed;
 use skillbus_learn::run::{Condition, EpisodeRecord, RunContext};
+
+use crate::merge::Shard;
 use skillbus_stats::{Stats, SummaryRow, summarize};
 
 /// How many runs and episodes, which seeds, and how to show progress.
@@ -26,6 +28,9 @@ pub struct HarnessConfig {
     pub base_seed: u64,
     /// Run only this run index (to reproduce run k exactly, alone); `None` runs all.
     pub only_run: Option<usize>,
+    /// Run only this shard's runs (`run % count == index`), for a batch engine to run the
+    /// shards elsewhere and [`crate::merge`] to combine them.
+    pub shard: Option<Shard>,
     /// Worker threads; `None` uses rayon's global pool (one per core, or `RAYON_NUM_THREADS`).
     pub threads: Option<usize>,
     pub progress: Progress,
@@ -40,6 +45,7 @@ impl HarnessConfig {
             episodes,
             base_seed: 0,
             only_run: None,
+            shard: None,
             threads: None,
             progress: Progress::Auto,
         }
@@ -56,6 +62,13 @@ impl HarnessConfig {
     #[must_use]
     pub fn only_run(mut self, run: Option<usize>) -> Self {
         self.only_run = run;
+        self
+    }
+
+    /// Runs only the runs of `shard` (their seeds are the same as in the full experiment).
+    #[must_use]
+    pub fn shard(mut self, shard: Option<Shard>) -> Self {
+        self.shard = shard;
         self
     }
 
@@ -234,6 +247,14 @@ fn validate(conditions: &[Condition<'_>], cfg: &HarnessConfig) -> Result<(), Har
             episodes: cfg.episodes,
         });
     }
+    if let Some(shard) = cfg.shard
+        && shard.index >= cfg.runs
+    {
+        return Err(HarnessError::EmptyShard {
+            shard: shard.to_string(),
+            runs: cfg.runs,
+        });
+    }
     if let Some(run) = cfg.only_run
         && run >= cfg.runs
     {
@@ -303,9 +324,10 @@ pub fn run_experiment(
     cfg: &HarnessConfig,
 ) -> Result<ExperimentResult, HarnessError> {
     validate(conditions, cfg)?;
-    let runs: Vec<usize> = match cfg.only_run {
-        Some(k) => vec![k],
-        None => (0..cfg.runs).collect(),
+    let runs: Vec<usize> = match (cfg.only_run, cfg.shard) {
+        (Some(k), _) => vec![k],
+        (None, Some(shard)) => (0..cfg.runs).filter(|&r| shard.has(r)).collect(),
+        (None, None) => (0..cfg.runs).collect(),
     };
     let jobs: Vec<(usize, usize)> = (0..conditions.len())
         .flat_map(|c| runs.iter().map(move |&r| (c, r)))

@@ -60,8 +60,12 @@ pub struct HarnessArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Reproduce only this run (results go to OUT/run-K).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "shard")]
     pub run: Option<usize>,
+    /// Run only shard I of N: the runs r with r mod N = I, with the seeds they have in the
+    /// whole experiment (results go to OUT/shard-I-of-N); `skillbus merge` combines the shards.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<skillbus_experiments::Shard>,
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -97,6 +101,7 @@ impl HarnessArgs {
         HarnessConfig::new(self.runs, self.episodes)
             .base_seed(self.seed)
             .only_run(self.run)
+            .shard(self.shard)
             .threads(self.threads)
             .progress(if self.quiet {
                 Progress::Hidden
@@ -106,9 +111,10 @@ impl HarnessArgs {
     }
 
     fn out_dir(&self) -> PathBuf {
-        match self.run {
-            Some(k) => self.out.join(format!("run-{k}")),
-            None => self.out.clone(),
+        match (self.run, self.shard) {
+            (Some(k), _) => self.out.join(format!("run-{k}")),
+            (None, Some(s)) => self.out.join(format!("shard-{}-of-{}", s.index, s.count)),
+            (None, None) => self.out.clone(),
         }
     }
 }
