@@ -7,6 +7,7 @@ mod chaining;
 mod cst;
 mod dash;
 mod demo;
+mod hosts;
 mod learners;
 mod library;
 mod mesh;

@@ -102,8 +102,14 @@ pub struct Proc {
 impl Proc {
     pub fn spawn(name: &str, args: &[String], env: &[(&str, &str)]) -> Proc {
         let mut cmd = Command::new(skillbus_binary());
-        cmd.args(args)
-            .stdin(Stdio::piped())
+        cmd.args(args);
+        Proc::start(name, cmd, env)
+    }
+
+    /// Starts `cmd` (a `skillbus` command line, perhaps behind a wrapper such as
+    /// `ip netns exec`), its output collected as [`Proc::spawn`]'s is.
+    pub fn start(name: &str, mut cmd: Command, env: &[(&str, &str)]) -> Proc {
+        cmd.stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped());
         cmd.env("RUST_LOG", "info");
