@@ -9,12 +9,17 @@ if ! .venv/bin/python -c 'import zenoh, cbor2, mcap, gymnasium, pytest, skillbus
     .venv/bin/pip install --quiet --disable-pip-version-check -r examples/python/requirements.txt
 fi
 export SKILLBUS_PYTHON="$PWD/.venv/bin/python"
-# The dashboard's browser test drives Debian's Chromium with playwright-core (npm registry).
-if [ ! -x /usr/bin/chromium ]; then
-    echo "installing Debian's chromium for the dashboard's browser test"
+# The dashboard's browser test drives Debian's Chromium with playwright-core (npm registry);
+# the several-hosts tests build network namespaces with iproute2 (as root).
+missing=""
+[ -x /usr/bin/chromium ] || missing="chromium"
+command -v ip >/dev/null || missing="$missing iproute2"
+if [ -n "$missing" ]; then
+    echo "installing $missing for the browser and several-hosts tests"
     sudo_=""; [ "$(id -u)" -eq 0 ] || sudo_="sudo"
     DEBIAN_FRONTEND=noninteractive $sudo_ apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo_ apt-get install -y -qq chromium >/dev/null
+    # shellcheck disable=SC2086
+    DEBIAN_FRONTEND=noninteractive $sudo_ apt-get install -y -qq $missing >/dev/null
 fi
 if [ ! -d tests/browser/node_modules/playwright-core ]; then
     npm ci --prefix tests/browser --no-audit --no-fund --silent
