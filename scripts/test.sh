@@ -10,12 +10,14 @@ if ! .venv/bin/python -c 'import zenoh, cbor2, mcap, gymnasium, pytest, skillbus
 fi
 export SKILLBUS_PYTHON="$PWD/.venv/bin/python"
 # The dashboard's browser test drives Debian's Chromium with playwright-core (npm registry);
-# the several-hosts tests build network namespaces with iproute2 (as root).
+# the several-hosts tests build network namespaces with iproute2 (as root); the security tests
+# make certificates with openssl.
 missing=""
 [ -x /usr/bin/chromium ] || missing="chromium"
 command -v ip >/dev/null || missing="$missing iproute2"
+command -v openssl >/dev/null || missing="$missing openssl"
 if [ -n "$missing" ]; then
-    echo "installing $missing for the browser and several-hosts tests"
+    echo "installing $missing for the browser, several-hosts and security tests"
     sudo_=""; [ "$(id -u)" -eq 0 ] || sudo_="sudo"
     DEBIAN_FRONTEND=noninteractive $sudo_ apt-get update -qq
     # shellcheck disable=SC2086

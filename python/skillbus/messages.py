@@ -204,6 +204,8 @@ class EpisodeStat(Message):
     ret: float
     steps: int
     options_used: list = field(default_factory=list)
+    interrupted: int = 0
+    """Attempts a lost simulator cut short before this episode completed."""
 
 
 @dataclass

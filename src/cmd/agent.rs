@@ -91,6 +91,11 @@ pub struct RemoteArgs {
     /// The slot to drive when the simulator serves several (`sim … --envs N`).
     #[arg(long)]
     pub slot: Option<u32>,
+    /// Seconds an episode may keep failing because the simulator is unreachable (a partition, a
+    /// restart) before the agent gives up; meanwhile it retries with backoff and starts the
+    /// episode afresh. 0: fail at once.
+    #[arg(long, default_value_t = 120.0)]
+    pub retry_for: f64,
 }
 
 impl RemoteArgs {
@@ -100,6 +105,7 @@ impl RemoteArgs {
             wait: Duration::from_secs_f64(self.wait),
             timeout: Duration::from_secs_f64(self.timeout),
             slot: self.slot,
+            retry_for: Duration::from_secs_f64(self.retry_for.max(0.0)),
         }
     }
 }

@@ -78,7 +78,15 @@ impl ChainingAgent {
                 None if self.options().option_available() => split.inside += 1,
                 None => split.outside += 1,
             }
-            let tr = env.step(&Action::Discrete(action))?;
+            let tr = match env.step(&Action::Discrete(action)) {
+                Ok(tr) => tr,
+                Err(e) => {
+                    // The episode is cut where the environment failed (a lost remote simulator):
+                    // end it as a step cap would, so that the next one starts clean.
+                    let _ = self.end_episode();
+                    return Err(e.into());
+                }
+            };
             if let Some(p) = path.as_mut() {
                 p.push(TracePoint {
                     state: std::mem::take(&mut state),

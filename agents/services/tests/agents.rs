@@ -27,6 +27,7 @@ fn remote() -> Remote {
         wait: Duration::from_secs(20),
         timeout: Duration::from_secs(5),
         slot: None,
+        retry_for: Duration::ZERO,
     }
 }
 

@@ -230,6 +230,7 @@ fn the_red_room_world_has_its_features_and_the_robot_its_heading() {
 fn statistics_become_json_and_garbage_is_logged_once_per_channel() {
     let mut views = Views::new(ViewConfig::default());
     let stat = EpisodeStat {
+        interrupted: 0,
         agent: "chaining".into(),
         run: 0,
         episode: 7,

@@ -63,6 +63,7 @@ fn long_curves_are_halved_and_caps_hold() {
     };
     let mut s = DashState::new("t", limits);
     let stat = |e: u64| EpisodeStat {
+        interrupted: 0,
         agent: "a".into(),
         run: 0,
         episode: e,

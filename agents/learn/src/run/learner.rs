@@ -56,6 +56,7 @@ impl EpisodeRecord {
     #[must_use]
     pub fn to_stat(&self, agent: &str, run: u32, episode: u64) -> EpisodeStat {
         EpisodeStat {
+            interrupted: 0,
             agent: agent.to_owned(),
             run,
             episode,

@@ -84,7 +84,10 @@ impl ChainingRun {
         };
         for episode in 0..self.episodes {
             let start = Instant::now();
-            let report = agent.episode(env, Some(seed.wrapping_add(episode)), false)?;
+            let what = format!("run {run} episode {episode}");
+            let (report, interrupted) = self.remote.attempt(&what, || {
+                Ok(agent.episode(env, Some(seed.wrapping_add(episode)), false)?)
+            })?;
             let rec = &report.record;
             on_episode(&Done {
                 run,
@@ -92,7 +95,9 @@ impl ChainingRun {
                 steps_per_second: rate(rec.steps, start),
                 report: &report,
             });
-            stats.put(&rec.to_stat(name.as_str(), run, episode))?;
+            let mut stat = rec.to_stat(name.as_str(), run, episode);
+            stat.interrupted = interrupted;
+            stats.put(&stat)?;
             let last = episode + 1 == self.episodes;
             let every = self.announce_every > 0 && (episode + 1) % self.announce_every == 0;
             let due: Vec<usize> = if last || every {

@@ -50,14 +50,19 @@ impl FlatRun {
             let mut learner = FlatLearner::new(env.spec(), self.learner, seed)?;
             for episode in 0..self.episodes {
                 let start = Instant::now();
-                let rec = learner.episode(env, Some(seed.wrapping_add(episode)))?;
+                let what = format!("run {run} episode {episode}");
+                let (rec, interrupted) = self.remote.attempt(&what, || {
+                    Ok(learner.episode(env, Some(seed.wrapping_add(episode)))?)
+                })?;
                 report(&Done {
                     run,
                     episode,
                     steps_per_second: rate(rec.steps, start),
                     report: &rec,
                 });
-                stats.put(&rec.to_stat(agent.as_str(), run, episode))?;
+                let mut stat = rec.to_stat(agent.as_str(), run, episode);
+                stat.interrupted = interrupted;
+                stats.put(&stat)?;
             }
             Ok(())
         };

@@ -34,6 +34,11 @@ pub struct Remote {
     /// The slot to drive when the simulator serves several (`sim … --envs N`); the first of
     /// [`Remote::connect_runs`]'s.
     pub slot: Option<u32>,
+    /// How long an episode may keep failing because the simulator is unreachable (timeouts,
+    /// nothing answering, a restarted simulator that lost the episode) before the agent gives
+    /// up; meanwhile it retries with backoff and starts the episode afresh ([`Remote::attempt`]).
+    /// Zero: the first such failure is fatal.
+    pub retry_for: Duration,
 }
 
 impl Remote {
@@ -58,6 +63,49 @@ impl Remote {
         VecEnv::connect_range(bus, &name, Some(range), self.wait, self.timeout)
             .and_then(VecEnv::into_slots)
             .map_err(|source| AgentError::Connect { name, source })
+    }
+}
+
+impl Remote {
+    /// Runs `episode` until it completes: while it fails because the simulator is lost, waits
+    /// (0.25 s, doubling to 5 s) and runs it again from the start, for up to `retry_for` from the
+    /// first failure. Returns its value and how many attempts were cut short.
+    pub fn attempt<T>(
+        &self,
+        what: &str,
+        mut episode: impl FnMut() -> Result<T, AgentError>,
+    ) -> Result<(T, u32), AgentError> {
+        let (mut interrupted, mut backoff) = (0u32, Duration::from_millis(250));
+        let mut since = None;
+        loop {
+            match episode() {
+                Ok(v) => {
+                    if interrupted > 0 {
+                        tracing::info!(
+                            "{what}: the simulator is back after {interrupted} failed attempts"
+                        );
+                    }
+                    return Ok((v, interrupted));
+                }
+                Err(e) if e.lost_simulator() => {
+                    let first = *since.get_or_insert_with(std::time::Instant::now);
+                    if first.elapsed() >= self.retry_for {
+                        return Err(AgentError::Lost {
+                            what: what.to_owned(),
+                            after: first.elapsed(),
+                            source: Box::new(e),
+                        });
+                    }
+                    interrupted += 1;
+                    tracing::warn!(
+                        "{what}: {e:#} — the simulator is unreachable; retrying in {backoff:?}"
+                    );
+                    std::thread::sleep(backoff);
+                    backoff = (backoff * 2).min(Duration::from_secs(5));
+                }
+                Err(e) => return Err(e),
+            }
+        }
     }
 }
 
@@ -125,6 +173,13 @@ pub enum AgentError {
     Robot(String),
     #[error("run {run} panicked")]
     Panicked { run: usize },
+    #[error("{what}: the simulator stayed unreachable for {after:?}")]
+    Lost {
+        what: String,
+        after: Duration,
+        #[source]
+        source: Box<AgentError>,
+    },
     #[error("segmenting the demonstrations (is `skillbus serve cst` running?)")]
     Segment {
         #[source]
@@ -150,6 +205,33 @@ pub enum AgentError {
     Chaining(#[from] skillbus_chaining::ChainingError),
     #[error(transparent)]
     Playroom(#[from] skillbus_playroom::PlayroomError),
+}
+
+impl AgentError {
+    /// The environment's failure inside, if the error is one.
+    pub fn env_error(&self) -> Option<&EnvError> {
+        match self {
+            AgentError::Env(e)
+            | AgentError::Flat(skillbus_learn::FlatError::Env(e))
+            | AgentError::Chaining(skillbus_chaining::ChainingError::Env(e)) => Some(e),
+            _ => None,
+        }
+    }
+
+    /// Whether the simulator is gone or lost the episode: a call timed out, nothing answers,
+    /// or it refuses a step before a reset (it restarted). What a retry can mend.
+    pub fn lost_simulator(&self) -> bool {
+        let Some(e) = self.env_error() else {
+            return false;
+        };
+        match skillbus_bus::env::bus_error(e) {
+            Some(BusError::Timeout { .. } | BusError::NoResponder { .. }) => true,
+            Some(BusError::Remote { message, .. }) => {
+                message.contains(&EnvError::NotReset.to_string())
+            }
+            _ => false,
+        }
+    }
 }
 
 /// Steps per second of `steps` taken since `start`.

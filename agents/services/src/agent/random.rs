@@ -81,6 +81,7 @@ impl RandomRun {
                 report: &report,
             });
             stats.put(&EpisodeStat {
+                interrupted: 0,
                 agent: agent.to_string(),
                 run: 0,
                 episode,

@@ -252,6 +252,7 @@ impl RedRoomRun {
             index
         };
         stats.put(&EpisodeStat {
+            interrupted: 0,
             agent: name.to_string(),
             run: u32::try_from(self.run).unwrap_or(u32::MAX),
             episode,
