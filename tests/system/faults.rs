@@ -2,6 +2,8 @@
 //! for 10 s, and killed and started again. The learner reports the failed steps, retries with
 //! backoff, and goes on with the episode afresh once the simulator is back: no crash, no
 //! silent hang, every episode published, the cut-short attempts counted in its `EpisodeStat`s.
+//! A library store cut off while skills are written catches up with every acknowledged version
+//! once healed.
 
 use std::time::{Duration, Instant};
 
@@ -150,4 +152,106 @@ fn a_restarted_simulator_is_found_again_without_restarting_the_learner() {
         recovery.as_secs_f64()
     );
     second.term();
+}
+
+/// The test's own session on the bridge, connected to `hosts`' endpoints on 7447.
+fn watcher(hosts: &Hosts, ns: &str, of: &[usize]) -> Bus {
+    Bus::open(&BusConfig {
+        namespace: Name::new("namespace", ns).unwrap(),
+        connect: of.iter().map(|&i| hosts.endpoint(i, 7447)).collect(),
+        listen: vec![format!("tcp/{}:0", hosts.bridge_addr())],
+        ..BusConfig::default()
+    })
+    .unwrap()
+}
+
+#[test]
+fn a_partitioned_store_catches_up_with_every_acknowledged_version() {
+    use skillbus_library::service::LibraryClient;
+    use skillbus_library::synth::{pinball_spec, skill};
+    let Some(hosts) = Hosts::new(2) else {
+        return;
+    };
+    let ns = unique_namespace("catch-up");
+    let dir = tempfile::tempdir().unwrap();
+    let store = |i: usize| {
+        let db = dir
+            .path()
+            .join(format!("store-{i}.db"))
+            .display()
+            .to_string();
+        let (own, other) = (hosts.endpoint(i, 7447), hosts.endpoint(1 - i, 7447));
+        let mut p = hosts.spawn(
+            i,
+            &format!("store-{i}"),
+            &args(
+                &ns,
+                &[
+                    "--listen",
+                    &own,
+                    "--connect",
+                    &other,
+                    "library",
+                    "serve",
+                    "--db",
+                    &db,
+                    "--sync-interval",
+                    "1",
+                    "--no-fetch-specs",
+                ],
+            ),
+        );
+        p.wait_for_line("library serving", WAIT);
+        p
+    };
+    let (a, mut b) = (store(0), store(1));
+    let bus = watcher(&hosts, &ns, &[0, 1]);
+    let client = LibraryClient::new(&bus, Duration::from_secs(3));
+    crate::support::eventually("both stores", WAIT, || {
+        client.stats().ok().filter(|s| s.len() == 2)
+    });
+    client.register_env("pinball", &pinball_spec()).unwrap();
+    hosts.partition(1);
+    // A short cut is bridged by TCP's retransmissions (the announcements arrive late, live);
+    // past Zenoh's lease (10 s) the session is closed, and what is missed must be caught up.
+    std::thread::sleep(Duration::from_secs(12));
+    // Writes while the second store is cut off: each retried until a store acknowledges it.
+    let written = 40u64;
+    for k in 0..written {
+        let def = skill(&format!("cut-{k}"), 1);
+        crate::support::eventually("an acknowledged write", WAIT * 2, || client.put(&def).ok());
+    }
+    hosts.heal(1);
+    let healed = Instant::now();
+    let stats = crate::support::eventually("both stores to hold every version", WAIT * 3, || {
+        client
+            .stats()
+            .ok()
+            .filter(|s| s.len() == 2 && s.iter().all(|x| x.versions == written))
+    });
+    let converged = healed.elapsed();
+    // The cut-off store got them by catching up, not live: the partition held.
+    b.wait_for_line("caught up with store", WAIT);
+    let caught: u64 = b
+        .seen
+        .iter()
+        .filter_map(|l| l.split("caught up with store ").nth(1))
+        .filter_map(|rest| {
+            rest.split(": ")
+                .nth(1)?
+                .split(' ')
+                .next()?
+                .parse::<u64>()
+                .ok()
+        })
+        .sum();
+    assert_eq!(caught, written, "{:?}", b.seen);
+    eprintln!(
+        "store partitioned past its lease during {written} acknowledged writes: both hold all \
+         {written} versions {:.1} s after healing, {caught} of them caught up ({} stores)",
+        converged.as_secs_f64(),
+        stats.len()
+    );
+    a.term();
+    b.term();
 }

@@ -8,6 +8,7 @@ mod cst;
 mod dash;
 mod demo;
 mod faults;
+mod full_disk;
 mod hosts;
 mod learners;
 mod library;
