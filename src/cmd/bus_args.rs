@@ -38,6 +38,10 @@ pub struct BusArgs {
     /// to; see `skillbus router`).
     #[arg(long, global = true, value_parser = ["peer", "client"])]
     pub mode: Option<String>,
+    /// Host label this process announces (default: the machine's host name); `skillbus up
+    /// --host LABEL` gives its processes the manifest's label.
+    #[arg(long, global = true, env = "SKILLBUS_HOST", value_name = "LABEL")]
+    pub host_label: Option<String>,
 }
 
 impl BusArgs {
@@ -64,7 +68,7 @@ impl BusArgs {
     pub fn open_as(&self, role: &str) -> Result<(Bus, Presence)> {
         let bus = self.open()?;
         let presence = bus
-            .announce_as(role, self.instance.as_deref())
+            .announce_on(role, self.instance.as_deref(), self.host_label.as_deref())
             .context("announcing presence")?;
         Ok((bus, presence))
     }

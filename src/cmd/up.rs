@@ -41,9 +41,20 @@ pub fn run(cli_bus: &BusArgs, a: UpArgs) -> Result<ExitCode> {
             hosts.join(", ")
         );
     }
-    let bus = merge_bus(cli_bus, &manifest);
+    let mut bus = merge_bus(cli_bus, &manifest);
+    if bus.host_label.is_none() {
+        bus.host_label.clone_from(&a.host);
+    }
     let exe = std::env::current_exe().context("locating the skillbus executable")?;
-    let supervisor = Supervisor::new(exe, bus.config()?.to_flags(), procs, manifest.dir.clone());
+    // `up` holds the host's listening endpoints (the rendezvous every host dials); its children
+    // listen on the same addresses with ports of their own, and the peers learn them by gossip.
+    let mut children = bus.config()?;
+    children.listen = children.listen.iter().map(|e| ephemeral(e)).collect();
+    let mut flags = children.to_flags();
+    if let Some(label) = &bus.host_label {
+        flags.extend(["--host-label".to_owned(), label.clone()]);
+    }
+    let supervisor = Supervisor::new(exe, flags, procs, manifest.dir.clone());
     let shutdown = crate::signal::shutdown_channel()?;
     // `up` holds a session of its own: on a fresh machine it takes the well-known port, so
     // the children mesh through it and stay meshed when any of them restarts.
@@ -54,6 +65,21 @@ pub fn run(cli_bus: &BusArgs, a: UpArgs) -> Result<ExitCode> {
         Outcome::Success => ExitCode::SUCCESS,
         Outcome::Failure => ExitCode::FAILURE,
     })
+}
+
+/// `endpoint` with port 0 (`tcp/0.0.0.0:7447` → `tcp/0.0.0.0:0`), its `#…` options kept.
+fn ephemeral(endpoint: &str) -> String {
+    let (base, options) = endpoint
+        .split_once('#')
+        .map_or((endpoint, None), |(b, o)| (b, Some(o)));
+    let base = match base.rsplit_once(':') {
+        Some((host, port)) if port.chars().all(|c| c.is_ascii_digit()) => format!("{host}:0"),
+        _ => base.to_owned(),
+    };
+    match options {
+        Some(o) => format!("{base}#{o}"),
+        None => base,
+    }
 }
 
 /// Command-line bus flags win over the manifest's `[bus]` section.
@@ -73,4 +99,23 @@ fn merge_bus(cli: &BusArgs, m: &Manifest) -> BusArgs {
     }
     b.instance = None;
     b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ephemeral;
+
+    #[test]
+    fn children_listen_on_ports_of_their_own() {
+        assert_eq!(ephemeral("tcp/0.0.0.0:7447"), "tcp/0.0.0.0:0");
+        assert_eq!(ephemeral("tcp/[::]:7447"), "tcp/[::]:0");
+        assert_eq!(
+            ephemeral("tls/10.0.0.2:7448#iface=eth0"),
+            "tls/10.0.0.2:0#iface=eth0"
+        );
+        assert_eq!(
+            ephemeral("unixsock-stream/tmp/sock"),
+            "unixsock-stream/tmp/sock"
+        );
+    }
 }

@@ -142,3 +142,88 @@ fn a_partitioned_host_is_unreachable_and_reachable_again_once_healed() {
     });
     sim.term();
 }
+
+#[test]
+fn one_manifest_runs_across_three_hosts_and_ps_shows_each_host() {
+    let Some(hosts) = Hosts::new(3) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let ns = unique_namespace("lan");
+    let connect: Vec<String> = (0..3)
+        .map(|i| format!("\"{}\"", hosts.endpoint(i, 7447)))
+        .collect();
+    // examples/hosts/lan.toml with these hosts' addresses and a short learner.
+    let manifest = format!(
+        r#"[bus]
+namespace = "{ns}"
+connect = [{}]
+listen = ["tcp/0.0.0.0:7447"]
+
+[[process]]
+name = "pinball"
+host = "A"
+run = ["sim", "pinball", "--name", "pinball"]
+
+[[process]]
+name = "store-b"
+host = "B"
+run = ["library", "serve", "--db", "b.db"]
+
+[[process]]
+name = "learner"
+host = "B"
+kind = "job"
+run = ["agent", "flat", "--env", "pinball", "--episodes", "2", "--max-steps", "100", "--wait", "30"]
+
+[[process]]
+name = "store-c"
+host = "C"
+run = ["library", "serve", "--db", "c.db"]
+
+[[process]]
+name = "cst"
+host = "C"
+run = ["serve", "cst", "--stream"]
+"#,
+        connect.join(", ")
+    );
+    let path = dir.path().join("lan.toml");
+    std::fs::write(&path, manifest).unwrap();
+    let path = path.display().to_string();
+    let ups: Vec<Proc> = ["A", "B", "C"]
+        .iter()
+        .enumerate()
+        .map(|(i, label)| {
+            hosts.spawn(
+                i,
+                &format!("up-{label}"),
+                &args(&ns, &[], &["up", &path, "--host", label]),
+            )
+        })
+        .collect();
+    let listed = crate::support::eventually("every host's processes in ps", WAIT * 3, || {
+        let mut ps = hosts.spawn(
+            2,
+            "ps",
+            &args(&ns, &["--connect".into(), hosts.endpoint(2, 7447)], &["ps"]),
+        );
+        let table = ps.wait_exit(WAIT).success().then(|| ps.seen.join("\n"))?;
+        let has = |role: &str, host: &str| {
+            table
+                .lines()
+                .any(|l| l.contains(role) && l.split_whitespace().any(|w| w == host))
+        };
+        (has("sim", "A") && has("library", "B") && has("library", "C") && has("cst", "C"))
+            .then_some(table)
+    });
+    eprintln!("{listed}");
+    let mut b = ups.into_iter().collect::<Vec<_>>();
+    b[1].wait_for_line("learner exited (exit status: 0)", WAIT * 3);
+    for up in &b {
+        up.term();
+    }
+    for up in &mut b {
+        assert!(up.wait_exit(WAIT).success(), "{:?}", up.seen);
+    }
+}

@@ -130,7 +130,18 @@ impl Bus {
     /// Declares this process alive as `role` under `instance` (default: `HOST-PID`), with the
     /// characters a key chunk cannot hold replaced by `_`, and logs the join.
     pub fn announce_as(&self, role: &str, instance: Option<&str>) -> Result<Presence, BusError> {
-        let host = hostname();
+        self.announce_on(role, instance, None)
+    }
+
+    /// [`Bus::announce_as`] under host label `host` instead of the machine's host name (the
+    /// manifest's host label of `skillbus up --host`, or hosts that share one name).
+    pub fn announce_on(
+        &self,
+        role: &str,
+        instance: Option<&str>,
+        host: Option<&str>,
+    ) -> Result<Presence, BusError> {
+        let host = host.map_or_else(hostname, str::to_owned);
         let instance = match instance {
             Some(i) => i.to_owned(),
             None => format!("{host}-{}", std::process::id()),
