@@ -182,6 +182,7 @@ fn ls(client: &LibraryClient, a: LsArgs) -> Result<()> {
         tag: a.tag,
         parent: a.parent,
         retired: a.retired,
+        versions: false,
     };
     let skills = client.list_sorted(&filter, a.limit)?;
     print!("{}", listing::skills(&skills, a.json));

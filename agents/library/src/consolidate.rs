@@ -41,6 +41,44 @@ pub fn pages(pages: Vec<SkillPage>, limit: usize) -> SkillPage {
     }
 }
 
+/// Merges listing pages of every version (`versions=true`) of several replicas: each distinct
+/// (id, version) once, ordered by id then version, at most `limit` skills.
+pub fn history_pages(pages: Vec<SkillPage>, limit: usize) -> SkillPage {
+    let more = pages.iter().any(|p| p.next.is_some());
+    let total = pages.iter().map(|p| p.total).max().unwrap_or(0);
+    let mut by_key: BTreeMap<(String, u32), SkillRecord> = BTreeMap::new();
+    for r in pages.into_iter().flat_map(|p| p.skills) {
+        by_key
+            .entry((r.skill.id.clone(), r.skill.version))
+            .or_insert(r);
+    }
+    let mut ids = 0;
+    let mut skills: Vec<SkillRecord> = Vec::new();
+    let mut over = false;
+    for r in by_key.into_values() {
+        if skills.last().is_none_or(|l| l.skill.id != r.skill.id) {
+            ids += 1;
+            if ids > limit {
+                over = true;
+                break;
+            }
+        }
+        skills.push(r);
+    }
+    let next = if more || over {
+        skills
+            .last()
+            .map(|r| crate::params::encode_cursor(&r.skill.id))
+    } else {
+        None
+    };
+    SkillPage {
+        total: total.max(ids.min(limit) as u64),
+        skills,
+        next,
+    }
+}
+
 /// Merges version histories (or trees) of several replicas, keeping every distinct
 /// (id, version) once, in the order of the first page that has it.
 pub fn union(pages: Vec<SkillPage>) -> SkillPage {
@@ -109,6 +147,31 @@ mod tests {
             retired: false,
             stored_ms: 0,
         }
+    }
+
+    #[test]
+    fn histories_of_replicas_keep_every_version_once_and_page_by_skill() {
+        let page = |skills| SkillPage {
+            skills,
+            total: 3,
+            next: None,
+        };
+        let a = page(vec![rec("a", 1), rec("a", 2), rec("c", 1)]);
+        let b = page(vec![rec("a", 1), rec("a", 3), rec("b", 1), rec("c", 1)]);
+        let keys = |p: &SkillPage| {
+            p.skills
+                .iter()
+                .map(|r| (r.skill.id.clone(), r.skill.version))
+                .collect::<Vec<_>>()
+        };
+        let all = history_pages(vec![a.clone(), b.clone()], 10);
+        let want = [("a", 1), ("a", 2), ("a", 3), ("b", 1), ("c", 1)];
+        assert_eq!(keys(&all), want.map(|(i, v)| (i.to_owned(), v)));
+        assert_eq!(all.next, None);
+        // A limit of two skills keeps a's and b's whole histories and points past b.
+        let two = history_pages(vec![a, b], 2);
+        assert_eq!(keys(&two).len(), 4);
+        assert!(two.next.is_some());
     }
 
     #[test]

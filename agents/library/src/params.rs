@@ -94,6 +94,9 @@ pub struct Filter {
     pub parent: Option<String>,
     /// Include retired skills.
     pub retired: bool,
+    /// Every version of each listed skill, oldest first, instead of its latest (one query per
+    /// page of skills, for exports).
+    pub versions: bool,
 }
 
 /// Where a page starts and how long it is.
@@ -122,6 +125,7 @@ pub const LIST_PARAMS: &[&str] = &[
     "tag",
     "parent",
     "retired",
+    "versions",
     "limit",
     "offset",
     "after",
@@ -138,6 +142,7 @@ pub fn list_query(text: &str) -> Result<(Filter, Page), String> {
         tag: p.text("tag")?,
         parent: p.text("parent")?,
         retired: p.flag("retired")?,
+        versions: p.flag("versions")?,
     };
     let page = Page {
         limit: p.limit(DEFAULT_LIMIT, MAX_LIMIT)?,
@@ -244,6 +249,9 @@ impl Filter {
         }
         if self.retired {
             out.push(("retired", "true".to_owned()));
+        }
+        if self.versions {
+            out.push(("versions", "true".to_owned()));
         }
         out
     }

@@ -169,6 +169,23 @@ impl Reader {
         } else {
             None
         };
+        if filter.versions {
+            let mut history = conn.prepare_cached(&record_sql(
+                "WHERE v.skill = ?1 AND v.version <= ?2 ORDER BY v.version",
+            ))?;
+            let mut all = Vec::with_capacity(skills.len());
+            for latest in skills {
+                let versions = collect(
+                    history.query(rusqlite::params![latest.skill.id, latest.skill.version])?,
+                )?;
+                // A version history shares its skill's retirement, as the latest says it.
+                all.extend(versions.into_iter().map(|mut v| {
+                    v.retired = latest.retired;
+                    v
+                }));
+            }
+            skills = all;
+        }
         Ok(SkillPage {
             skills,
             total: from_i64(total),

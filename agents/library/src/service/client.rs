@@ -104,10 +104,15 @@ impl LibraryClient {
         let mut pairs = filter.to_params();
         pairs.extend(page.to_params());
         let sel = selector(&self.bus.keys().library_skills(), &pairs);
-        Ok(consolidate::pages(self.all::<SkillPage>(&sel)?, page.limit))
+        let pages = self.all::<SkillPage>(&sel)?;
+        Ok(if filter.versions {
+            consolidate::history_pages(pages, page.limit)
+        } else {
+            consolidate::pages(pages, page.limit)
+        })
     }
 
-    /// Every skill matching `filter` (all pages).
+    /// Every skill matching `filter` (all pages; with `filter.versions`, every version of each).
     pub fn list_all(&self, filter: &Filter) -> Result<Vec<SkillRecord>, ClientError> {
         let mut page = Page {
             limit: MAX_LIMIT,

@@ -1,8 +1,6 @@
 //! `skills export` and `skills import` over the bus: the whole library (every version, the
 //! environments, retirements) into an [`Export`] document and back into the stores.
 
-use skillbus_bus::msg::SkillRecord;
-
 use super::{ClientError, LibraryClient};
 use crate::export::Export;
 use crate::params::Filter;
@@ -12,12 +10,6 @@ use crate::params::Filter;
 pub enum TransferError {
     #[error("listing the skills")]
     List(#[source] ClientError),
-    #[error("reading the versions of {id}")]
-    Versions {
-        id: String,
-        #[source]
-        source: ClientError,
-    },
     #[error(transparent)]
     Envs(ClientError),
     #[error("registering env {env}")]
@@ -68,22 +60,16 @@ impl LibraryClient {
         let filter = Filter {
             env: env.map(str::to_owned),
             retired: true,
+            versions: true,
             ..Filter::default()
         };
-        let latest = self.list_all(&filter).map_err(TransferError::List)?;
-        let mut all: Vec<SkillRecord> = Vec::new();
-        for r in &latest {
-            let versions =
-                self.versions(&r.skill.id)
-                    .map_err(|source| TransferError::Versions {
-                        id: r.skill.id.clone(),
-                        source,
-                    })?;
-            all.extend(versions.skills.into_iter().map(|mut v| {
-                v.retired = r.retired;
-                v
-            }));
-        }
+        // Every version, a page of skills per query (not a query per skill).
+        let all = self.list_all(&filter).map_err(TransferError::List)?;
+        let skills = all
+            .windows(2)
+            .filter(|w| w[0].skill.id != w[1].skill.id)
+            .count()
+            + usize::from(!all.is_empty());
         let envs = self
             .envs()
             .map_err(TransferError::Envs)?
@@ -93,7 +79,7 @@ impl LibraryClient {
             .collect();
         Ok(Exported {
             doc: Export::new(envs, all),
-            skills: latest.len(),
+            skills,
         })
     }
 
