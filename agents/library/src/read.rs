@@ -1,10 +1,12 @@
 //! The store's read side: a skill by id and version, its history, filtered and paged
 //! listings, applicability at a state, trees, environments, the replication log, statistics
-//! and the integrity check. Reads use their own connection (WAL: they never wait for writes).
+//! and the integrity check. Reads use connections of their own (WAL: they never wait for
+//! writes), a few of them, so that queries answered on different threads run side by side.
 
 use std::collections::{HashSet, VecDeque};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, TryLockError};
 
 use rusqlite::types::Value;
 use rusqlite::{Connection, OptionalExtension, params, params_from_iter};
@@ -28,10 +30,16 @@ fn record_sql(tail: &str) -> String {
     )
 }
 
+/// Read connections of a running store's [`Reader`]: the store answers each kind of query on
+/// a thread of its own, and these let up to this many of them read at once.
+pub const READ_CONNECTIONS: usize = 4;
+
 /// A read-only view of a library database.
 #[derive(Debug)]
 pub struct Reader {
-    conn: Mutex<Connection>,
+    conns: Vec<Mutex<Connection>>,
+    /// Where the next [`Reader::conn`] starts looking for a free connection.
+    next: AtomicUsize,
     index: Arc<Index>,
     path: PathBuf,
     store_id: String,
@@ -44,24 +52,35 @@ impl Reader {
         let conn = db::open_reader(path)?;
         let index = Arc::new(Index::default());
         index.apply(load_index(&conn)?);
-        let store_id = db::store_id(&conn)?;
+        Reader::over(path, index, vec![conn])
+    }
+
+    /// A reader with [`READ_CONNECTIONS`] connections sharing `index`.
+    pub(crate) fn with_index(path: &Path, index: Arc<Index>) -> Result<Reader, LibraryError> {
+        let conns = (0..READ_CONNECTIONS)
+            .map(|_| db::open_reader(path))
+            .collect::<Result<Vec<_>, _>>()?;
+        Reader::over(path, index, conns)
+    }
+
+    fn over(
+        path: &Path,
+        index: Arc<Index>,
+        conns: Vec<Connection>,
+    ) -> Result<Reader, LibraryError> {
+        let store_id = db::store_id(&conns[0])?;
         Ok(Reader {
-            conn: Mutex::new(conn),
+            conns: conns.into_iter().map(Mutex::new).collect(),
+            next: AtomicUsize::new(0),
             index,
             path: path.to_owned(),
             store_id,
         })
     }
 
-    pub(crate) fn with_index(path: &Path, index: Arc<Index>) -> Result<Reader, LibraryError> {
-        let conn = db::open_reader(path)?;
-        let store_id = db::store_id(&conn)?;
-        Ok(Reader {
-            conn: Mutex::new(conn),
-            index,
-            path: path.to_owned(),
-            store_id,
-        })
+    /// Read connections (1 for a tool's reader, [`READ_CONNECTIONS`] for a store's).
+    pub fn connections(&self) -> usize {
+        self.conns.len()
     }
 
     pub fn store_id(&self) -> &str {
@@ -72,8 +91,18 @@ impl Reader {
         &self.path
     }
 
+    /// A free connection, or (all busy) the next one's turn.
     fn conn(&self) -> MutexGuard<'_, Connection> {
-        match self.conn.lock() {
+        let n = self.conns.len();
+        let start = self.next.fetch_add(1, Ordering::Relaxed) % n;
+        for k in 0..n {
+            match self.conns[(start + k) % n].try_lock() {
+                Ok(g) => return g,
+                Err(TryLockError::Poisoned(p)) => return p.into_inner(),
+                Err(TryLockError::WouldBlock) => {}
+            }
+        }
+        match self.conns[start].lock() {
             Ok(g) => g,
             Err(poisoned) => poisoned.into_inner(),
         }
@@ -498,4 +527,43 @@ pub(crate) fn load_index(conn: &Connection) -> Result<Vec<IndexChange>, LibraryE
         });
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+    use crate::synth::{pinball_spec, skill};
+    use crate::{Origin, Store};
+    use std::time::Duration;
+
+    /// Whether `reader` answers a get within a second while one of its connections is held.
+    fn answers_while_one_is_held(reader: &Reader) -> bool {
+        let held = reader.conn();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::scope(|s| {
+            s.spawn(|| {
+                let _ = tx.send(reader.get("a", None).is_ok());
+            });
+            let answered = rx.recv_timeout(Duration::from_secs(1)).unwrap_or(false);
+            drop(held);
+            answered
+        })
+    }
+
+    #[test]
+    fn a_stores_reader_reads_on_several_connections_at_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("lib.db");
+        let mut store = Store::open(&path).unwrap();
+        store.register_env("pinball", pinball_spec()).unwrap();
+        store.put(skill("a", 1), Origin::Put).unwrap();
+        let reader = store.reader().unwrap();
+        assert_eq!(reader.connections(), READ_CONNECTIONS);
+        assert!(answers_while_one_is_held(&reader));
+        // The negative control: a reader with one connection waits for it.
+        let single = Reader::open(&path).unwrap();
+        assert_eq!(single.connections(), 1);
+        assert!(!answers_while_one_is_held(&single));
+    }
 }
