@@ -1,7 +1,10 @@
 //! The applicability index alone (no bus, no database): `applicable` over 10 000 and 100 000
 //! skills of the library benchmark's population (random initiation balls over Pinball), and
 //! the same evaluation one classifier at a time with `accepts` + `score`, the way the index
-//! did it before the shared-features scorer.
+//! did it before the shared-features scorer; then a store's whole answer in process (the index,
+//! the best ten records read from SQLite, and the reply encoded), without the bus.
+
+#![allow(clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use skillbus_learn::classifier::{accepts, score};
@@ -55,5 +58,50 @@ fn bench(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench);
+/// A store's `applicable` answer, encoded as it goes on the wire, over 10 000 skills.
+fn store(c: &mut Criterion) {
+    use skillbus_library::params::ApplicableQuery;
+    use skillbus_library::synth::pinball_spec;
+    use skillbus_library::{Origin, Store};
+    let dir = tempfile::tempdir().expect("a scratch folder");
+    let mut store = Store::open(&dir.path().join("lib.db")).expect("a store");
+    store
+        .register_env("pinball", pinball_spec())
+        .expect("the env");
+    let items = (0..10_000u64)
+        .map(|i| (random_skill(&format!("s{i}"), i), Origin::Put))
+        .collect();
+    store.put_batch(items).expect("the skills");
+    let reader = store.reader().expect("a reader");
+    let q = ApplicableQuery {
+        state: vec![0.5, 0.5, 0.0, 0.0],
+        abstraction: None,
+        tag: None,
+        limit: 10,
+    };
+    c.bench_function(
+        "store answer, 10000 skills (index + records + encoding)",
+        |b| {
+            b.iter(|| {
+                let list = reader.applicable("pinball", &q).expect("an answer");
+                skillbus_bus::codec::encode(&list).expect("encoded").len()
+            })
+        },
+    );
+    c.bench_function("store answer, the env's spec only", |b| {
+        b.iter(|| reader.env("pinball").expect("the env").is_some())
+    });
+    c.bench_function("store answer, records of the best 10 only", |b| {
+        let hits = reader.applicable("pinball", &q).expect("an answer");
+        b.iter(|| {
+            hits.skills
+                .iter()
+                .map(|s| reader.get(&s.record.skill.id, Some(s.record.skill.version)))
+                .filter(Result::is_ok)
+                .count()
+        })
+    });
+}
+
+criterion_group!(benches, bench, store);
 criterion_main!(benches);

@@ -552,6 +552,27 @@ mod tests {
     }
 
     #[test]
+    fn cached_reads_are_not_compiled_again_for_each_value() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut store = Store::open(&dir.path().join("lib.db")).unwrap();
+        store.register_env("pinball", pinball_spec()).unwrap();
+        for i in 0..5 {
+            store.put(skill(&format!("s{i}"), 1), Origin::Put).unwrap();
+        }
+        let reader = store.reader().unwrap();
+        let conn = reader.conn();
+        let sql = record_sql("WHERE v.skill = ?1 AND v.version = ?2");
+        for i in 0..5 {
+            conn.prepare_cached(&sql)
+                .unwrap()
+                .query_row(params![format!("s{i}"), 1], |_| Ok(()))
+                .unwrap();
+        }
+        let st = conn.prepare_cached(&sql).unwrap();
+        assert_eq!(st.get_status(rusqlite::StatementStatus::RePrepare), 0);
+    }
+
+    #[test]
     fn a_stores_reader_reads_on_several_connections_at_once() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("lib.db");
