@@ -45,6 +45,21 @@ fn bench(c: &mut Criterion) {
             b.iter(|| idx.applicable("pinball", &state, None, None, 10))
         });
         if n == 10_000 {
+            // The states of `skillbus library bench`: uniform over the table and velocities.
+            let mut rng = skillbus_library::synth::SplitMix(7);
+            let states: Vec<[f64; 4]> = (0..256)
+                .map(|_| {
+                    let (x, y) = (rng.unit(), rng.unit());
+                    [x, y, rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0]
+                })
+                .collect();
+            let mut k = 0;
+            c.bench_function("applicable over 10000 skills, random states", |b| {
+                b.iter(|| {
+                    k = (k + 1) % states.len();
+                    idx.applicable("pinball", &states[k], None, None, 10)
+                })
+            });
             c.bench_function("one at a time, accepts + score, 10000 skills", |b| {
                 b.iter(|| {
                     entries
