@@ -5,6 +5,7 @@
 //! `netem`); the steps per second of each are printed. A partitioned host drops out of
 //! `skillbus ps` and comes back once healed.
 
+use std::path::Path;
 use std::time::Duration;
 
 use crate::support::{Hosts, Proc, WAIT, unique_namespace};
@@ -150,44 +151,19 @@ fn one_manifest_runs_across_three_hosts_and_ps_shows_each_host() {
     };
     let dir = tempfile::tempdir().unwrap();
     let ns = unique_namespace("lan");
-    let connect: Vec<String> = (0..3)
-        .map(|i| format!("\"{}\"", hosts.endpoint(i, 7447)))
-        .collect();
-    // examples/hosts/lan.toml with these hosts' addresses and a short learner.
-    let manifest = format!(
-        r#"[bus]
-namespace = "{ns}"
-connect = [{}]
-listen = ["tcp/0.0.0.0:7447"]
-
-[[process]]
-name = "pinball"
-host = "A"
-run = ["sim", "pinball", "--name", "pinball"]
-
-[[process]]
-name = "store-b"
-host = "B"
-run = ["library", "serve", "--db", "b.db"]
-
-[[process]]
-name = "learner"
-host = "B"
-kind = "job"
-run = ["agent", "flat", "--env", "pinball", "--episodes", "2", "--max-steps", "100", "--wait", "30"]
-
-[[process]]
-name = "store-c"
-host = "C"
-run = ["library", "serve", "--db", "c.db"]
-
-[[process]]
-name = "cst"
-host = "C"
-run = ["serve", "cst", "--stream"]
-"#,
-        connect.join(", ")
-    );
+    // examples/hosts/lan.toml as it is, with these hosts' addresses and a short learner.
+    let example = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hosts/lan.toml");
+    let mut manifest = std::fs::read_to_string(example).unwrap();
+    for i in 0..3 {
+        let theirs = format!("tcp/10.0.0.{}:7447", i + 1);
+        assert!(manifest.contains(&theirs), "the example dials {theirs}");
+        manifest = manifest.replace(&theirs, &hosts.endpoint(i, 7447));
+    }
+    let learner = r#"run = ["agent", "chaining", "--env", "pinball", "--episodes", "250", "--announce-every", "5"]"#;
+    assert!(manifest.contains(learner), "the example's learner");
+    manifest = manifest
+        .replace(learner, r#"run = ["agent", "flat", "--env", "pinball", "--episodes", "2", "--max-steps", "100", "--wait", "30"]"#)
+        .replace(r#"namespace = "lab""#, &format!("namespace = \"{ns}\""));
     let path = dir.path().join("lan.toml");
     std::fs::write(&path, manifest).unwrap();
     let path = path.display().to_string();

@@ -27,7 +27,13 @@ pub fn pages(pages: Vec<SkillPage>, limit: usize) -> SkillPage {
     }
     let over = by_id.len() > limit;
     let skills: Vec<SkillRecord> = by_id.into_values().take(limit).collect();
-    let next = if more || over {
+    let count = skills.len() as u64;
+    page(skills, more || over, total.max(count))
+}
+
+/// A merged page; with `more`, its cursor points past its last skill.
+fn page(skills: Vec<SkillRecord>, more: bool, total: u64) -> SkillPage {
+    let next = if more {
         skills
             .last()
             .map(|r| crate::params::encode_cursor(&r.skill.id))
@@ -35,7 +41,7 @@ pub fn pages(pages: Vec<SkillPage>, limit: usize) -> SkillPage {
         None
     };
     SkillPage {
-        total: total.max(skills.len() as u64),
+        total,
         skills,
         next,
     }
@@ -65,18 +71,7 @@ pub fn history_pages(pages: Vec<SkillPage>, limit: usize) -> SkillPage {
         }
         skills.push(r);
     }
-    let next = if more || over {
-        skills
-            .last()
-            .map(|r| crate::params::encode_cursor(&r.skill.id))
-    } else {
-        None
-    };
-    SkillPage {
-        total: total.max(ids.min(limit) as u64),
-        skills,
-        next,
-    }
+    page(skills, more || over, total.max(ids.min(limit) as u64))
 }
 
 /// Merges version histories (or trees) of several replicas, keeping every distinct
