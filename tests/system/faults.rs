@@ -13,6 +13,8 @@ use skillbus_bus::{Bus, BusConfig, Name};
 use crate::support::{Hosts, Proc, WAIT, collect, unique_namespace};
 
 const EPISODES: u64 = 120;
+/// The episode the agent has reached when the fault is made.
+const FAULT_AT: u64 = 10;
 
 fn args(ns: &str, rest: &[&str]) -> Vec<String> {
     let mut all = vec!["--namespace".to_owned(), ns.to_owned()];
@@ -90,13 +92,18 @@ fn finished(agent: &mut Proc, stats: &crate::support::Collected<EpisodeStat>) ->
         })
         .count();
     assert_eq!(lines as u64, EPISODES, "{:?}", agent.seen);
-    let all = stats.wait_until("every episode", WAIT, |s| s.len() as u64 == EPISODES);
-    let episodes: Vec<u64> = all.iter().map(|s| s.episode).collect();
-    assert_eq!(
-        episodes,
-        (0..EPISODES).collect::<Vec<_>>(),
-        "in order, none twice"
-    );
+    // The watcher's subscription may reach the agent after its first episodes; from the
+    // episode the fault was made at, every one must be there.
+    let all = stats.wait_until("the last episode", WAIT, |s| {
+        s.iter().any(|x| x.episode == EPISODES - 1)
+    });
+    let episodes: Vec<u64> = all
+        .iter()
+        .map(|s| s.episode)
+        .filter(|&e| e >= FAULT_AT)
+        .collect();
+    let expected: Vec<u64> = (FAULT_AT..EPISODES).collect();
+    assert_eq!(episodes, expected, "in order, none twice");
     let interrupted: u32 = all.iter().map(|s| s.interrupted).sum();
     assert!(interrupted > 0, "the cut-short attempts are in the stats");
     assert!(
@@ -115,7 +122,7 @@ fn a_partitioned_simulator_is_waited_for_and_learning_resumes() {
     let ns = unique_namespace("partition-learn");
     let sim = sim(&hosts, &ns);
     let (mut agent, stats, _bus) = agent(&hosts, &ns);
-    reach(&mut agent, 10);
+    reach(&mut agent, FAULT_AT);
     hosts.partition(0);
     std::thread::sleep(Duration::from_secs(10));
     hosts.heal(0);
@@ -138,7 +145,7 @@ fn a_restarted_simulator_is_found_again_without_restarting_the_learner() {
     let ns = unique_namespace("restart-learn");
     let mut first = sim(&hosts, &ns);
     let (mut agent, stats, _bus) = agent(&hosts, &ns);
-    reach(&mut agent, 10);
+    reach(&mut agent, FAULT_AT);
     first.kill9();
     std::thread::sleep(Duration::from_secs(2));
     let restarted = Instant::now();
