@@ -140,6 +140,9 @@ fn bad_batches_are_refused_with_reasons_and_single_clients_are_turned_away() {
     let (server, client) = loopback_pair("vector-refusals");
     let name = Name::new("env", "pinball").unwrap();
     let _served = serve_envs(&server, &name, (0..3).map(|k| pinball(k, 50)).collect()).unwrap();
+    let none: Vec<Pinball> = Vec::new();
+    let err = serve_envs(&server, &Name::new("env", "none").unwrap(), none).unwrap_err();
+    assert!(matches!(err, BusError::Config(_)), "{err}");
     let err = RemoteEnv::connect(&client, &name, WAIT, TIMEOUT).unwrap_err();
     assert!(matches!(err, BusError::Slots { envs: 3, .. }), "{err}");
 

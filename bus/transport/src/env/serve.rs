@@ -135,19 +135,18 @@ where
 ///
 /// Steps are refused (with a reason naming the mismatch) when the request's episode and step
 /// index are not the slot's current ones, so two clients cannot unknowingly share a simulator.
-///
-/// # Panics
-/// When `envs` is empty.
+/// No environments at all is [`BusError::Config`].
 pub fn serve_envs<E>(bus: &Bus, name: &Name, envs: Vec<E>) -> Result<ServedEnv, BusError>
 where
     E: Env + Send + 'static,
 {
-    assert!(
-        !envs.is_empty(),
-        "serve_envs needs at least one environment"
-    );
+    let Some(first) = envs.first() else {
+        return Err(BusError::Config(format!(
+            "environment {name}: serving needs at least one environment"
+        )));
+    };
     let keys = bus.keys();
-    let mut spec = envs[0].spec().clone();
+    let mut spec = first.spec().clone();
     spec.envs = envs.len() as u32;
     let single = envs.len() == 1;
     let stats = Arc::new(ServeStats::default());
