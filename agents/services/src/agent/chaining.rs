@@ -7,7 +7,7 @@ use skillbus_bus::msg::EpisodeStat;
 use skillbus_bus::{Bus, Env, Name};
 use skillbus_chaining::{Announcer, ChainingAgent, ChainingConfig, EpisodeReport};
 
-use super::{AgentError, Done, Remote, rate, run_all, run_seed};
+use super::{AgentError, Done, Remote, publish, rate, run_all, run_seed};
 
 /// The chaining agent's settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,9 +95,7 @@ impl ChainingRun {
                 steps_per_second: rate(rec.steps, start),
                 report: &report,
             });
-            let mut stat = rec.to_stat(name.as_str(), run, episode);
-            stat.interrupted = interrupted;
-            stats.put(&stat)?;
+            publish(&stats, rec, (name.as_str(), run, episode), interrupted)?;
             let last = episode + 1 == self.episodes;
             let every = self.announce_every > 0 && (episode + 1) % self.announce_every == 0;
             let due: Vec<usize> = if last || every {

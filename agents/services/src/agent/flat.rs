@@ -7,7 +7,7 @@ use skillbus_bus::{Bus, Env, Name};
 use skillbus_learn::run::EpisodeRecord;
 use skillbus_learn::{FlatConfig, FlatLearner};
 
-use super::{AgentError, Done, Remote, rate, run_all, run_seed};
+use super::{AgentError, Done, Remote, publish, rate, run_all, run_seed};
 
 /// The flat agent's settings.
 #[derive(Debug, Clone, PartialEq)]
@@ -60,9 +60,7 @@ impl FlatRun {
                     steps_per_second: rate(rec.steps, start),
                     report: &rec,
                 });
-                let mut stat = rec.to_stat(agent.as_str(), run, episode);
-                stat.interrupted = interrupted;
-                stats.put(&stat)?;
+                publish(&stats, &rec, (agent.as_str(), run, episode), interrupted)?;
             }
             Ok(())
         };

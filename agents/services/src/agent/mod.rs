@@ -234,6 +234,18 @@ impl AgentError {
     }
 }
 
+/// Publishes episode `episode` of run `run` with the attempts a lost simulator cut short.
+fn publish(
+    stats: &skillbus_bus::endpoints::Publisher<skillbus_bus::msg::EpisodeStat>,
+    rec: &skillbus_learn::run::EpisodeRecord,
+    (agent, run, episode): (&str, u32, u64),
+    interrupted: u32,
+) -> Result<(), AgentError> {
+    let mut stat = rec.to_stat(agent, run, episode);
+    stat.interrupted = interrupted;
+    Ok(stats.put(&stat)?)
+}
+
 /// Steps per second of `steps` taken since `start`.
 fn rate(steps: u64, start: std::time::Instant) -> f64 {
     steps as f64 / start.elapsed().as_secs_f64().max(1e-9)
